@@ -1,0 +1,202 @@
+//! Cell-list neighbour search: a counting sort of particles by cell, then a 3 x 3 cell
+//! scan per particle. Periodic axes wrap the cell index and use minimum-image vectors.
+
+use crate::sph::domain::Domain;
+use crate::sph::mbt::within;
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// Particles binned into square cells at least one support radius wide.
+#[derive(Clone, Debug)]
+pub struct CellGrid {
+    origin: DVec2,
+    cell: f64,
+    dims: [usize; 2],
+    periodic: [bool; 2],
+    /// `start[c]..start[c + 1]` indexes `order` for cell c.
+    start: Vec<u32>,
+    order: Vec<u32>,
+}
+
+impl CellGrid {
+    /// Bins `positions` into cells of side at least `radius`.
+    pub fn build(domain: &Domain, radius: f64, positions: &[DVec2]) -> CellGrid {
+        // One cell of margin around a non-periodic box holds particles sitting on or just
+        // beyond it (wall particles, a particle the guard is about to put back).
+        let size = domain.size();
+        let mut dims = [0usize; 2];
+        let mut cell = radius;
+        for axis in 0..2 {
+            if domain.periodic[axis] {
+                let n = (size[axis] / radius).floor().max(1.0) as usize;
+                dims[axis] = n;
+                cell = cell.max(size[axis] / n as f64);
+            }
+        }
+        let mut origin = domain.min;
+        for axis in 0..2 {
+            if domain.periodic[axis] {
+                dims[axis] = (size[axis] / cell).round().max(1.0) as usize;
+            } else {
+                origin[axis] -= cell;
+                dims[axis] = (size[axis] / cell).ceil() as usize + 3;
+            }
+        }
+        let mut grid = CellGrid {
+            origin,
+            cell,
+            dims,
+            periodic: domain.periodic,
+            start: vec![0; dims[0] * dims[1] + 1],
+            order: vec![0; positions.len()],
+        };
+        let keys: Vec<u32> = positions.par_iter().map(|p| grid.key(*p) as u32).collect();
+        for k in &keys {
+            grid.start[*k as usize + 1] += 1;
+        }
+        for c in 0..dims[0] * dims[1] {
+            grid.start[c + 1] += grid.start[c];
+        }
+        let mut fill = grid.start.clone();
+        for (i, k) in keys.iter().enumerate() {
+            grid.order[fill[*k as usize] as usize] = i as u32;
+            fill[*k as usize] += 1;
+        }
+        grid
+    }
+
+    fn coord(&self, p: DVec2) -> [isize; 2] {
+        let mut c = [0isize; 2];
+        for axis in 0..2 {
+            let v = ((p[axis] - self.origin[axis]) / self.cell).floor() as isize;
+            c[axis] = if self.periodic[axis] {
+                v.rem_euclid(self.dims[axis] as isize)
+            } else {
+                v.clamp(0, self.dims[axis] as isize - 1)
+            };
+        }
+        c
+    }
+
+    fn key(&self, p: DVec2) -> usize {
+        let c = self.coord(p);
+        c[1] as usize * self.dims[0] + c[0] as usize
+    }
+
+    /// Calls `f(j)` for every particle in the 3 x 3 cells around `p` (a superset of the
+    /// particles within one cell width), each once, in a fixed order.
+    pub fn for_each_candidate(&self, p: DVec2, mut f: impl FnMut(u32)) {
+        let c = self.coord(p);
+        // Periodic axes are at least three cells long (the scene checks), so the three
+        // wrapped cells are distinct.
+        let span = |axis: usize| -> ([usize; 3], usize) {
+            let n = self.dims[axis] as isize;
+            let mut cells = [0usize; 3];
+            let mut len = 0;
+            for x in c[axis] - 1..=c[axis] + 1 {
+                if self.periodic[axis] {
+                    cells[len] = x.rem_euclid(n) as usize;
+                    len += 1;
+                } else if (0..n).contains(&x) {
+                    cells[len] = x as usize;
+                    len += 1;
+                }
+            }
+            (cells, len)
+        };
+        let ((xs, nx), (ys, ny)) = (span(0), span(1));
+        for y in &ys[..ny] {
+            for x in &xs[..nx] {
+                let k = y * self.dims[0] + x;
+                for &j in &self.order[self.start[k] as usize..self.start[k + 1] as usize] {
+                    f(j);
+                }
+            }
+        }
+    }
+}
+
+/// Fixed-capacity neighbour lists (as on the GPU): row i holds the particles j != i with
+/// |r_i - r_j| inside the support, sorted by index.
+#[derive(Clone, Debug)]
+pub struct NeighbourLists {
+    pub capacity: usize,
+    pub count: Vec<u32>,
+    pub index: Vec<u32>,
+}
+
+/// A particle had more neighbours than the lists hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NeighbourOverflow {
+    pub particle: usize,
+    pub found: usize,
+    pub capacity: usize,
+}
+
+impl std::fmt::Display for NeighbourOverflow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "particle {} has {} neighbours, more than the capacity {} (particles are clustering)",
+            self.particle, self.found, self.capacity
+        )
+    }
+}
+
+impl NeighbourLists {
+    /// Neighbour capacity for a support of `support / dx` spacings: twice the lattice count.
+    pub fn capacity_for(support_over_dx: f64) -> usize {
+        (2.0 * std::f64::consts::PI * support_over_dx * support_over_dx).ceil() as usize + 16
+    }
+
+    pub fn build(
+        domain: &Domain,
+        support: f64,
+        positions: &[DVec2],
+        capacity: usize,
+    ) -> Result<NeighbourLists, NeighbourOverflow> {
+        let grid = CellGrid::build(domain, support, positions);
+        let n = positions.len();
+        let mut count = vec![0u32; n];
+        let mut index = vec![0u32; n * capacity];
+        let overflow = index
+            .par_chunks_mut(capacity)
+            .zip(count.par_iter_mut())
+            .enumerate()
+            .filter_map(|(i, (row, c))| {
+                let p = positions[i];
+                let mut k = 0usize;
+                let mut found = 0usize;
+                grid.for_each_candidate(p, |j| {
+                    if j as usize != i && within(domain.min_image(p - positions[j as usize]), support) {
+                        if k < capacity {
+                            row[k] = j;
+                            k += 1;
+                        }
+                        found += 1;
+                    }
+                });
+                row[..k].sort_unstable();
+                *c = k as u32;
+                (found > capacity).then_some(NeighbourOverflow {
+                    particle: i,
+                    found,
+                    capacity,
+                })
+            })
+            .min_by_key(|o| o.particle);
+        match overflow {
+            Some(o) => Err(o),
+            None => Ok(NeighbourLists {
+                capacity,
+                count,
+                index,
+            }),
+        }
+    }
+
+    #[inline]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.index[i * self.capacity..i * self.capacity + self.count[i] as usize]
+    }
+}

@@ -1,0 +1,155 @@
+//! The CPU reference stepper (f64, rayon): one ISPH step is the numbered stages of the
+//! crate docs, run in the plan's order.
+
+use crate::cpu::ghosts::{GhostLists, mbt_ghosts};
+use crate::cpu::neighbours::{NeighbourLists, NeighbourOverflow};
+use crate::cpu::ppe::{self, PcgReport};
+use crate::cpu::stages::{self, Neighbourhood};
+use crate::particles::Particles;
+use crate::plan::{Plan, Stage};
+use crate::scene::Scene;
+use crate::sph::timestep::time_step;
+use glam::DVec2;
+
+/// What one step did.
+#[derive(Clone, Copy, Debug)]
+pub struct StepReport {
+    pub dt: f64,
+    pub pcg: PcgReport,
+    /// Fluid particles the wall-crossing guard put back this step.
+    pub wall_crossings: usize,
+    pub ghosts: usize,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum StepError {
+    #[error("step {step}: neighbour search: {overflow}")]
+    NeighbourOverflow { step: u64, overflow: NeighbourOverflow },
+    #[error("step {step}: non-finite value at particle {particle} after the {stage} stage")]
+    NonFinite { step: u64, particle: usize, stage: &'static str },
+}
+
+pub struct CpuSolver {
+    pub scene: Scene,
+    pub plan: Plan,
+    pub particles: Particles,
+    /// Simulated time, s.
+    pub time: f64,
+    pub steps: u64,
+    neighbour_capacity: usize,
+}
+
+impl CpuSolver {
+    pub fn new(scene: Scene) -> CpuSolver {
+        let plan = Plan::for_scene(&scene);
+        let particles = Particles::for_scene(&scene);
+        let neighbour_capacity = NeighbourLists::capacity_for(scene.kernel.support() / scene.dx);
+        CpuSolver {
+            scene,
+            plan,
+            particles,
+            time: 0.0,
+            steps: 0,
+            neighbour_capacity,
+        }
+    }
+
+    fn max_speed(&self) -> f64 {
+        self.particles.velocity.iter().map(|v| v.length()).fold(0.0, f64::max)
+    }
+
+    /// The neighbour lists and ghosts of the current state (stages 1-2).
+    pub fn neighbourhood(&self) -> Result<(NeighbourLists, GhostLists), StepError> {
+        let p = &self.particles;
+        let support = self.scene.kernel.support();
+        let nl = NeighbourLists::build(&self.scene.domain, support, &p.position, self.neighbour_capacity)
+            .map_err(|overflow| StepError::NeighbourOverflow {
+                step: self.steps + 1,
+                overflow,
+            })?;
+        let gl = if self.plan.has(Stage::MbtGhosts) {
+            mbt_ghosts(p, &nl, &self.scene.domain, support)
+        } else {
+            GhostLists::empty(p.n_fluid)
+        };
+        Ok((nl, gl))
+    }
+
+    /// The dt the next step takes (stage 3).
+    pub fn next_dt(&self) -> f64 {
+        let s = &self.scene;
+        let dt = match s.time.fixed_dt {
+            Some(dt) => dt,
+            None => {
+                time_step(s.time.cfl, s.kernel.h, self.max_speed(), s.nu(), s.body_force.length(), s.time.dt_max).0
+            }
+        };
+        // Land on the end time rather than step past it.
+        let left = s.time.end - self.time;
+        if left > 0.0 && left < dt { left } else { dt }
+    }
+
+    pub fn step(&mut self) -> Result<StepReport, StepError> {
+        let (nl, gl) = self.neighbourhood()?;
+        let dt = self.next_dt();
+        let s = &self.scene;
+        let step = self.steps + 1;
+        let rho = s.density;
+        let force = if self.plan.has(Stage::BodyForce) { s.body_force } else { DVec2::ZERO };
+        let nu = if self.plan.has(Stage::Viscous) { s.nu() } else { 0.0 };
+        let nb = Neighbourhood {
+            particles: &self.particles,
+            neighbours: &nl,
+            ghosts: &gl,
+            kernel: &s.kernel,
+            domain: &s.domain,
+        };
+        let check = |v: &[DVec2], stage: &'static str| match v.iter().position(|x| !x.is_finite()) {
+            Some(particle) => Err(StepError::NonFinite { step, particle, stage }),
+            None => Ok(()),
+        };
+
+        let v_star = stages::viscous(&nb, nu, force, dt);
+        check(&v_star, "viscous")?;
+        let div = stages::divergence(&nb, &v_star);
+        let system = ppe::assemble(&nb, &div, dt, rho, force);
+        let mut pressure = self.particles.pressure.clone();
+        let pcg = ppe::pcg(&system.matrix, &system.rhs, &mut pressure, s.tolerance, s.max_iterations);
+        if let Some(particle) = pressure.iter().position(|x| !x.is_finite()) {
+            return Err(StepError::NonFinite {
+                step,
+                particle,
+                stage: "pressure-solve",
+            });
+        }
+        let grad_p = stages::pressure_gradient(&nb, &pressure, rho, force);
+        let mut v = v_star;
+        for (vi, g) in v.iter_mut().zip(&grad_p) {
+            *vi -= dt / rho * *g;
+        }
+        check(&v, "projection")?;
+        let shift = if self.plan.has(Stage::Shifting) {
+            let max_speed = v.iter().map(|x| x.length()).fold(0.0, f64::max);
+            stages::shifting(&nb, &mut v, s.shifting, max_speed, dt)
+        } else {
+            Vec::new()
+        };
+        let (position, crossings) = stages::advection(&nb, &mut v, &shift, dt);
+        check(&position, "advection")?;
+        check(&v, "advection")?;
+
+        let ghosts = gl.ghosts.len();
+        let p = &mut self.particles;
+        p.position = position;
+        p.velocity = v;
+        p.pressure = pressure;
+        self.time += dt;
+        self.steps = step;
+        Ok(StepReport {
+            dt,
+            pcg,
+            wall_crossings: crossings.len(),
+            ghosts,
+        })
+    }
+}

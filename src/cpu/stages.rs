@@ -1,0 +1,218 @@
+//! The stages of one CPU step, each the twin of a GPU pass of the same name
+//! (`viscous`, `divergence`, `pressure_gradient`, `shifting`, `advection`).
+//!
+//! Every sum runs over the real neighbours (fluid and wall particles) and the MBT ghosts
+//! of the fluid particle; ghosts take their fields from their mother and wall particle.
+
+use crate::cpu::ghosts::GhostLists;
+use crate::cpu::neighbours::NeighbourLists;
+use crate::particles::Particles;
+use crate::sph::domain::Domain;
+use crate::sph::kernel::Kernel;
+use crate::sph::mbt::Ghost;
+use crate::sph::operators;
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// What the stages read: the state and this step's neighbours and ghosts.
+#[derive(Clone, Copy)]
+pub struct Neighbourhood<'a> {
+    pub particles: &'a Particles,
+    pub neighbours: &'a NeighbourLists,
+    pub ghosts: &'a GhostLists,
+    pub kernel: &'a Kernel,
+    pub domain: &'a Domain,
+}
+
+impl<'a> Neighbourhood<'a> {
+    /// Real neighbours of i as (j, r_ij, V_j).
+    #[inline]
+    pub fn real(&self, i: usize) -> impl Iterator<Item = (usize, DVec2, f64)> + '_ {
+        let p = self.particles;
+        self.neighbours.of(i).iter().map(move |&j| {
+            let j = j as usize;
+            (j, self.domain.min_image(p.position[i] - p.position[j]), p.volume(j))
+        })
+    }
+
+    /// Ghosts of fluid particle i (none for a wall particle).
+    #[inline]
+    pub fn ghosts_of(&self, i: usize) -> &'a [Ghost] {
+        if self.particles.is_fluid(i) {
+            self.ghosts.of(i)
+        } else {
+            &[]
+        }
+    }
+
+    #[inline]
+    pub fn ghost_volume(&self, g: &Ghost) -> f64 {
+        self.particles.volume(g.mother as usize) * g.share
+    }
+
+    /// Velocity of a ghost, from its mother's entry in `v` and its wall particle.
+    #[inline]
+    pub fn ghost_velocity(&self, g: &Ghost, v: &[DVec2]) -> DVec2 {
+        let p = self.particles;
+        let w = g.wall as usize;
+        let k = w - p.n_fluid;
+        p.wall_condition[k].ghost_velocity(v[g.mother as usize], p.velocity[w], p.wall_normal[k])
+    }
+
+    /// p_g - p_mother: the hydrostatic difference along the wall normal under a body force.
+    #[inline]
+    pub fn ghost_pressure_offset(&self, g: &Ghost, rho: f64, force: DVec2) -> f64 {
+        if force == DVec2::ZERO {
+            return 0.0;
+        }
+        let p = self.particles;
+        let (j, w) = (g.mother as usize, g.wall as usize);
+        let n = p.wall_normal[w - p.n_fluid];
+        let d = self.domain.min_image(p.position[j] - p.position[w]).dot(n);
+        -2.0 * rho * force.dot(n) * d
+    }
+
+    /// Samples (r_ij, V_j, v_j) of a velocity field, ghosts included.
+    pub fn velocity_samples<'b>(
+        &'b self,
+        i: usize,
+        v: &'b [DVec2],
+    ) -> impl Iterator<Item = (DVec2, f64, DVec2)> + 'b {
+        self.real(i).map(move |(j, r, vol)| (r, vol, v[j])).chain(
+            self.ghosts_of(i)
+                .iter()
+                .map(move |g| (g.offset, self.ghost_volume(g), self.ghost_velocity(g, v))),
+        )
+    }
+}
+
+/// Predictor: v* = v + dt (nu lap v + F) for fluid particles; wall particles keep their
+/// wall velocity. `viscous` and `body force` are separate stages of the plan; a scene
+/// without one passes zero and its cost is one multiply-add.
+pub fn viscous(nb: &Neighbourhood, nu: f64, force: DVec2, dt: f64) -> Vec<DVec2> {
+    let p = nb.particles;
+    let v = &p.velocity;
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            if !p.is_fluid(i) {
+                return v[i];
+            }
+            let lap = if nu > 0.0 {
+                operators::vector_laplacian(nb.kernel, v[i], nb.velocity_samples(i, v))
+            } else {
+                DVec2::ZERO
+            };
+            v[i] + dt * (nu * lap + force)
+        })
+        .collect()
+}
+
+/// div v at every fluid particle (zero at wall particles).
+pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
+    let p = nb.particles;
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            if p.is_fluid(i) {
+                operators::divergence(nb.kernel, v[i], nb.velocity_samples(i, v))
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// grad p at every fluid particle (Eq. 6), ghosts carrying their mother's pressure plus
+/// the hydrostatic offset.
+pub fn pressure_gradient(nb: &Neighbourhood, pressure: &[f64], rho: f64, force: DVec2) -> Vec<DVec2> {
+    let p = nb.particles;
+    (0..p.n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let real = nb.real(i).map(|(j, r, vol)| (r, vol, pressure[j]));
+            let ghosts = nb.ghosts_of(i).iter().map(|g| {
+                (
+                    g.offset,
+                    nb.ghost_volume(g),
+                    pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
+                )
+            });
+            operators::gradient(nb.kernel, pressure[i], real.chain(ghosts))
+        })
+        .collect()
+}
+
+/// Fickian particle shifting (Lind et al. 2012): dr = -A h |v|max dt grad C with
+/// grad C = sum V_j grad W_ij over real neighbours and ghosts. The velocity is carried to
+/// the shifted position to first order, v += (grad v) dr. Returns dr per fluid particle.
+pub fn shifting(nb: &Neighbourhood, v: &mut [DVec2], coefficient: f64, max_speed: f64, dt: f64) -> Vec<DVec2> {
+    let p = nb.particles;
+    let scale = -coefficient * nb.kernel.h * max_speed * dt;
+    let shifted: Vec<(DVec2, DVec2)> = (0..p.n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let real = nb.real(i).map(|(_, r, vol)| operators::grad_w(nb.kernel, r) * vol);
+            let ghosts = nb
+                .ghosts_of(i)
+                .iter()
+                .map(|g| operators::grad_w(nb.kernel, g.offset) * nb.ghost_volume(g));
+            let grad_c: DVec2 = real.chain(ghosts).sum();
+            let dr = grad_c * scale;
+            let grad_v = operators::vector_gradient(nb.kernel, v[i], nb.velocity_samples(i, v));
+            (dr, v[i] + grad_v * dr)
+        })
+        .collect();
+    shifted
+        .into_iter()
+        .enumerate()
+        .map(|(i, (dr, vi))| {
+            v[i] = vi;
+            dr
+        })
+        .collect()
+}
+
+/// Advection r += dt v + dr with the wall-crossing guard: a fluid particle that ends up
+/// behind the tangent of its nearest wall particle is reflected back in front of it, its
+/// normal velocity relative to the wall reversed, and counted. Returns the crossings.
+pub fn advection(nb: &Neighbourhood, v: &mut [DVec2], shift: &[DVec2], dt: f64) -> (Vec<DVec2>, Vec<usize>) {
+    let p = nb.particles;
+    let moved: Vec<(DVec2, DVec2, bool)> = (0..p.n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let mut r = p.position[i] + dt * v[i] + shift.get(i).copied().unwrap_or(DVec2::ZERO);
+            let mut vi = v[i];
+            let nearest = nb
+                .neighbours
+                .of(i)
+                .iter()
+                .map(|&w| w as usize)
+                .filter(|&w| !p.is_fluid(w))
+                .map(|w| (w, nb.domain.min_image(r - p.position[w])))
+                .min_by(|a, b| a.1.length_squared().total_cmp(&b.1.length_squared()).then(a.0.cmp(&b.0)));
+            let mut crossed = false;
+            if let Some((w, d)) = nearest {
+                let n = p.wall_normal[w - p.n_fluid];
+                let s = d.dot(n);
+                if s < 0.0 {
+                    r -= 2.0 * s * n;
+                    let rel = vi - p.velocity[w];
+                    vi -= 2.0 * rel.dot(n).min(0.0) * n;
+                    crossed = true;
+                }
+            }
+            (nb.domain.wrap(r), vi, crossed)
+        })
+        .collect();
+    let mut position = p.position.clone();
+    let mut crossings = Vec::new();
+    for (i, (r, vi, crossed)) in moved.into_iter().enumerate() {
+        position[i] = r;
+        v[i] = vi;
+        if crossed {
+            crossings.push(i);
+        }
+    }
+    (position, crossings)
+}

@@ -1,0 +1,136 @@
+//! The `tangent` command line.
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use tangent::cpu::CpuSolver;
+use tangent::plan::Plan;
+use tangent::run::{RunOptions, run};
+use tangent::scene::Scene;
+
+#[derive(Parser)]
+#[command(name = "tangent", version, about = "Incompressible SPH with multiple boundary tangent walls")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case and write its outputs.
+    Run(RunArgs),
+    /// Print the stages a case needs, in the order a step runs them.
+    Plan(CaseArgs),
+}
+
+#[derive(Args)]
+struct CaseArgs {
+    /// The case file (TOML).
+    case: PathBuf,
+    /// Override any case value: `--set fluid.viscosity=2e-3` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Particles across the domain's shorter side, wall rows included.
+    #[arg(long, value_name = "N")]
+    resolution: Option<u32>,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    #[command(flatten)]
+    case: CaseArgs,
+    /// Stop after N steps and write the outputs as at a normal end.
+    #[arg(long, value_name = "N")]
+    max_steps: Option<u64>,
+    /// Output folder (default: out/<case name>).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// No progress bar or progress lines.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl CaseArgs {
+    fn load(&self) -> Result<Scene> {
+        let mut overrides = self.set.clone();
+        if let Some(n) = self.resolution {
+            overrides.push(format!("resolution={{ particles = {n} }}"));
+        }
+        Ok(Scene::load(&self.case, &overrides)?)
+    }
+}
+
+fn main() -> ExitCode {
+    match real_main() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn real_main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Plan(args) => {
+            let scene = args.load()?;
+            let particles = tangent::Particles::for_scene(&scene);
+            println!(
+                "{}: {} fluid + {} wall particles, dx = {} m, Re = {:.4}",
+                scene.name,
+                particles.n_fluid,
+                particles.n_wall(),
+                scene.dx,
+                scene.reynolds()
+            );
+            print!("{}", Plan::for_scene(&scene));
+        }
+        Command::Run(args) => {
+            let scene = args.case.load()?;
+            let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+            let mut solver = CpuSolver::new(scene);
+            let p = &solver.particles;
+            if !args.quiet {
+                eprintln!(
+                    "{}: {} particles ({} fluid, {} wall) on the CPU, {} threads; writing to {}",
+                    solver.scene.name,
+                    p.len(),
+                    p.n_fluid,
+                    p.n_wall(),
+                    rayon::current_num_threads(),
+                    out.display()
+                );
+            }
+            let opts = RunOptions {
+                out_dir: out.clone(),
+                max_steps: args.max_steps,
+                progress: !args.quiet,
+            };
+            let summary = run(&mut solver, &opts).with_context(|| format!("the run stopped; the outputs so far are in {}", out.display()))?;
+            println!(
+                "{}: {} after {} steps, t = {:.6e} s, {:.1} s wall, {:.3e} particle-steps/s, PCG {:.1} mean / {} max, {} wall crossings",
+                summary.case,
+                summary.status,
+                summary.steps,
+                summary.simulated_time_s,
+                summary.wall_time_s,
+                summary.particle_steps_per_s,
+                summary.ppe_iterations_mean,
+                summary.ppe_iterations_max,
+                summary.wall_crossings
+            );
+            if let Some(e) = &summary.errors {
+                println!("errors against the reference: {e}");
+            }
+            if summary.ppe_unconverged_steps > 0 {
+                bail!(
+                    "{} steps ended with an unconverged pressure solve (see summary.json)",
+                    summary.ppe_unconverged_steps
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,25 @@
+//! What a run writes: ParaView files, CSV profiles, PNG plots and summary.json. Every file
+//! is written to a temporary name and renamed into place, so a killed run never leaves a
+//! half-written file.
+
+pub mod csv;
+pub mod plot;
+pub mod summary;
+pub mod vtk;
+
+use std::io::Write;
+use std::path::Path;
+
+/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp = dir.join(format!(".{name}.tmp"));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}

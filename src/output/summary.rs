@@ -1,0 +1,42 @@
+//! summary.json: what the run was, what it cost and how close it came.
+
+use super::write_atomic;
+use serde::Serialize;
+use std::path::Path;
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Summary {
+    pub case: String,
+    pub backend: String,
+    /// `completed`, `steady`, `max-steps` or `failed`.
+    pub status: String,
+    pub error: Option<String>,
+    /// All particles, fluid and wall.
+    pub particles: usize,
+    pub fluid_particles: usize,
+    pub wall_particles: usize,
+    pub spacing_m: f64,
+    pub reynolds: f64,
+    pub steps: u64,
+    pub simulated_time_s: f64,
+    pub wall_time_s: f64,
+    /// particles x steps / wall time.
+    pub particle_steps_per_s: f64,
+    pub ppe_iterations_mean: f64,
+    pub ppe_iterations_max: u32,
+    pub ppe_unconverged_steps: u64,
+    pub ppe_final_residual: f64,
+    pub wall_crossings: u64,
+    pub kinetic_energy_j_per_m: f64,
+    /// Relative change of kinetic energy over the last steady-state window.
+    pub steady_change: Option<f64>,
+    pub errors: Option<serde_json::Value>,
+    pub plan: Vec<String>,
+}
+
+impl Summary {
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        write_atomic(path, text.as_bytes())
+    }
+}

@@ -1,0 +1,136 @@
+//! Scene -> Plan: the ordered list of stages this scene needs and nothing else
+//! (DESIGN.md §3). Both backends execute the same plan.
+
+use crate::scene::Scene;
+use crate::scene::case::WallTreatment;
+use std::fmt;
+
+/// One stage of a step, in the order a step runs them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stage {
+    /// Cell sort and neighbour lists.
+    Neighbours,
+    /// Wall tangents (normals) of the wall particles.
+    WallTangents,
+    /// MBT ghosts of every fluid particle near a wall.
+    MbtGhosts,
+    /// Viscous term nu lap v in the predictor.
+    Viscous,
+    /// Body force in the predictor.
+    BodyForce,
+    /// Pressure Poisson equation: assemble and solve.
+    PressureSolve,
+    /// v = v* - dt grad p / rho.
+    Projection,
+    /// Fickian particle shifting (Lind et al. 2012).
+    Shifting,
+    /// r += dt v, with the wall-crossing guard.
+    Advection,
+    /// Periodic wrap of positions.
+    PeriodicWrap,
+    /// Adaptive dt from the CFL, viscous and force limits.
+    TimeStep,
+}
+
+impl Stage {
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Neighbours => "neighbours",
+            Stage::WallTangents => "wall-tangents",
+            Stage::MbtGhosts => "mbt-ghosts",
+            Stage::Viscous => "viscous",
+            Stage::BodyForce => "body-force",
+            Stage::PressureSolve => "pressure-solve",
+            Stage::Projection => "projection",
+            Stage::Shifting => "shifting",
+            Stage::Advection => "advection",
+            Stage::PeriodicWrap => "periodic-wrap",
+            Stage::TimeStep => "time-step",
+        }
+    }
+}
+
+/// When a stage runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cadence {
+    EveryStep,
+    /// Once at start (static walls).
+    Once,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedStage {
+    pub stage: Stage,
+    pub cadence: Cadence,
+    /// Why the scene needs it.
+    pub reason: String,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub stages: Vec<PlannedStage>,
+}
+
+impl Plan {
+    pub fn for_scene(scene: &Scene) -> Plan {
+        let mut stages = Vec::new();
+        let mut add = |stage, cadence, reason: String| {
+            stages.push(PlannedStage {
+                stage,
+                cadence,
+                reason,
+            })
+        };
+        add(Stage::Neighbours, Cadence::EveryStep, "always".into());
+        add(
+            Stage::WallTangents,
+            Cadence::Once,
+            format!("{} walls, all static in shape", scene.walls.len()),
+        );
+        if scene.wall_treatment == WallTreatment::Mbt && !scene.walls.is_empty() {
+            add(Stage::MbtGhosts, Cadence::EveryStep, "walls treated by MBT".into());
+        }
+        if scene.viscosity > 0.0 {
+            add(Stage::Viscous, Cadence::EveryStep, format!("viscosity {} Pa s", scene.viscosity));
+        }
+        if scene.body_force != glam::DVec2::ZERO {
+            add(Stage::BodyForce, Cadence::EveryStep, format!("body force {} m/s^2", scene.body_force));
+        }
+        add(Stage::PressureSolve, Cadence::EveryStep, "scheme = ISPH".into());
+        add(Stage::Projection, Cadence::EveryStep, "scheme = ISPH".into());
+        if scene.shifting > 0.0 {
+            add(Stage::Shifting, Cadence::EveryStep, format!("shifting coefficient A = {}", scene.shifting));
+        }
+        add(Stage::Advection, Cadence::EveryStep, "always (with the wall-crossing guard)".into());
+        if scene.domain.periodic.iter().any(|p| *p) {
+            let axes: Vec<&str> = ["x", "y"]
+                .iter()
+                .zip(scene.domain.periodic)
+                .filter(|(_, p)| *p)
+                .map(|(a, _)| *a)
+                .collect();
+            add(Stage::PeriodicWrap, Cadence::EveryStep, format!("periodic axis {}", axes.join(", ")));
+        }
+        if scene.time.fixed_dt.is_none() {
+            add(Stage::TimeStep, Cadence::EveryStep, "adaptive dt".into());
+        }
+        Plan { stages }
+    }
+
+    pub fn has(&self, stage: Stage) -> bool {
+        self.stages.iter().any(|s| s.stage == stage)
+    }
+}
+
+impl fmt::Display for Plan {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (k, s) in self.stages.iter().enumerate() {
+            let cadence = match s.cadence {
+                Cadence::EveryStep => "every step",
+                Cadence::Once => "once",
+            };
+            writeln!(f, "{:>2}. {:<15} {:<11} {}", k + 1, s.stage.name(), cadence, s.reason)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,259 @@
+//! Driving a run: steps until the end time, a steady state or `--max-steps`, with output
+//! steps, a progress bar, and the outputs written at the end (also after a failure, from
+//! the last good state).
+
+use crate::cpu::{CpuSolver, StepError, StepReport};
+use crate::output::{csv, plot, summary::Summary, vtk};
+use crate::particles::Particles;
+use crate::scene::{Reference, Scene};
+use crate::validate::cavity;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// A backend as the driver sees it.
+pub trait Backend {
+    /// For summary.json (`cpu`, or the GPU adapter).
+    fn name(&self) -> String;
+    fn scene(&self) -> &Scene;
+    fn step(&mut self) -> Result<StepReport, StepError>;
+    fn time(&self) -> f64;
+    fn steps(&self) -> u64;
+    /// The current state (a GPU backend downloads it).
+    fn particles(&mut self) -> &Particles;
+}
+
+impl Backend for CpuSolver {
+    fn name(&self) -> String {
+        "cpu".into()
+    }
+    fn scene(&self) -> &Scene {
+        &self.scene
+    }
+    fn step(&mut self) -> Result<StepReport, StepError> {
+        CpuSolver::step(self)
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+    fn particles(&mut self) -> &Particles {
+        &self.particles
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub out_dir: PathBuf,
+    pub max_steps: Option<u64>,
+    /// Show a progress bar (on a terminal) or progress lines (otherwise).
+    pub progress: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{0}")]
+    Step(#[from] StepError),
+    #[error("writing output: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Runs to the end and writes every output; the summary is returned and written.
+pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunError> {
+    let scene = backend.scene().clone();
+    let plan = crate::plan::Plan::for_scene(&scene);
+    let out = &opts.out_dir;
+    std::fs::create_dir_all(out)?;
+    let started = Instant::now();
+    let mut frames: Vec<(f64, String)> = Vec::new();
+    let write_frame = |p: &Particles, t: f64, frames: &mut Vec<(f64, String)>| -> std::io::Result<()> {
+        if !scene.vtk {
+            return Ok(());
+        }
+        let name = format!("frame_{:05}.vtp", frames.len());
+        vtk::write_vtp(&out.join(&name), p, t)?;
+        frames.push((t, name));
+        vtk::write_pvd(&out.join(format!("{}.pvd", scene.name)), frames)
+    };
+    write_frame(backend.particles(), 0.0, &mut frames)?;
+
+    let bar = progress_bar(opts.progress);
+    let mut summary = Summary {
+        case: scene.name.clone(),
+        backend: backend.name(),
+        reynolds: scene.reynolds(),
+        spacing_m: scene.dx,
+        plan: plan.stages.iter().map(|s| s.stage.name().to_string()).collect(),
+        ..Default::default()
+    };
+    let mut iterations_total = 0u64;
+    let mut next_output = scene.output_interval;
+    let mut next_check = scene.time.steady_window;
+    let mut last_energy: Option<f64> = None;
+    let mut status = "completed";
+    let mut failure = None;
+    let mut last_line = Instant::now();
+    let end = scene.time.end * (1.0 - 1e-12);
+    while backend.time() < end {
+        if opts.max_steps.is_some_and(|m| backend.steps() >= m) {
+            status = "max-steps";
+            break;
+        }
+        let report = match backend.step() {
+            Ok(r) => r,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        };
+        iterations_total += report.pcg.iterations as u64;
+        summary.ppe_iterations_max = summary.ppe_iterations_max.max(report.pcg.iterations);
+        summary.ppe_final_residual = report.pcg.relative_residual;
+        if !report.pcg.converged {
+            summary.ppe_unconverged_steps += 1;
+        }
+        summary.wall_crossings += report.wall_crossings as u64;
+        if report.wall_crossings > 0 {
+            bar.suspend(|| {
+                eprintln!(
+                    "warning: step {}: the wall-crossing guard put back {} particle(s)",
+                    backend.steps(),
+                    report.wall_crossings
+                )
+            });
+        }
+        let t = backend.time();
+        if t >= next_output * (1.0 - 1e-9) && t < end {
+            write_frame(backend.particles(), t, &mut frames)?;
+            next_output += scene.output_interval;
+        }
+        if let Some(tol) = scene.time.steady_tolerance {
+            if t >= next_check {
+                next_check += scene.time.steady_window;
+                let e = backend.particles().kinetic_energy();
+                if let Some(prev) = last_energy {
+                    let change = (e - prev).abs() / e.max(f64::MIN_POSITIVE);
+                    summary.steady_change = Some(change);
+                    if change < tol {
+                        status = "steady";
+                        break;
+                    }
+                }
+                last_energy = Some(e);
+            }
+        }
+        let fraction = (t / scene.time.end).min(1.0);
+        bar.set_position((fraction * 1000.0) as u64);
+        bar.set_message(format!(
+            "step {} t = {:.4e} s dt = {:.3e} s PCG {}",
+            backend.steps(),
+            t,
+            report.dt,
+            report.pcg.iterations
+        ));
+        if bar.is_hidden() && opts.progress && last_line.elapsed().as_secs() >= 30 {
+            last_line = Instant::now();
+            eprintln!(
+                "{}: step {} t = {:.4e} s ({:.1}%) PCG {} res {:.1e}",
+                scene.name,
+                backend.steps(),
+                t,
+                100.0 * fraction,
+                report.pcg.iterations,
+                report.pcg.relative_residual
+            );
+        }
+    }
+    bar.finish_and_clear();
+
+    let wall_time = started.elapsed().as_secs_f64();
+    let steps = backend.steps();
+    let t = backend.time();
+    let p = backend.particles().clone();
+    if frames.last().is_none_or(|f| f.0 < t) {
+        write_frame(&p, t, &mut frames)?;
+    }
+    summary.status = if failure.is_some() { "failed".into() } else { status.into() };
+    summary.error = failure.as_ref().map(|e| e.to_string());
+    summary.particles = p.len();
+    summary.fluid_particles = p.n_fluid;
+    summary.wall_particles = p.n_wall();
+    summary.steps = steps;
+    summary.simulated_time_s = t;
+    summary.wall_time_s = wall_time;
+    summary.particle_steps_per_s = if wall_time > 0.0 { (p.len() as f64 * steps as f64) / wall_time } else { 0.0 };
+    summary.ppe_iterations_mean = if steps > 0 { iterations_total as f64 / steps as f64 } else { 0.0 };
+    summary.kinetic_energy_j_per_m = p.kinetic_energy();
+
+    if let Some(Reference::Ghia1982 { reynolds }) = scene.reference {
+        let cmp = cavity::compare(&p, &scene, Some(reynolds));
+        write_cavity_outputs(out, &scene, &cmp, reynolds)?;
+        summary.errors = cmp.errors.map(|e| serde_json::to_value(e).expect("errors serialise"));
+    }
+    summary.write(&out.join("summary.json"))?;
+    match failure {
+        Some(e) => Err(e.into()),
+        None => Ok(summary),
+    }
+}
+
+fn write_cavity_outputs(
+    out: &std::path::Path,
+    scene: &Scene,
+    cmp: &cavity::CavityComparison,
+    reynolds: u32,
+) -> std::io::Result<()> {
+    let dense = |line: &cavity::CentreLine| -> Vec<Vec<f64>> {
+        line.coordinate.iter().zip(&line.value).map(|(c, v)| vec![*c, *v]).collect()
+    };
+    let at_ghia = |t: &[(f64, f64, f64)]| -> Vec<Vec<f64>> { t.iter().map(|r| vec![r.0, r.1, r.2]).collect() };
+    csv::write_table(
+        &out.join("u_centerline.csv"),
+        &format!("{}: u / U along x = L/2 (SPH interpolation with MBT ghosts)", scene.name),
+        &["y_over_l", "u_over_u"],
+        &dense(&cmp.u),
+    )?;
+    csv::write_table(
+        &out.join("v_centerline.csv"),
+        &format!("{}: v / U along y = L/2 (SPH interpolation with MBT ghosts)", scene.name),
+        &["x_over_l", "v_over_u"],
+        &dense(&cmp.v),
+    )?;
+    csv::write_table(
+        &out.join("u_centerline_ghia.csv"),
+        &format!("{}: u / U on x = L/2 at the points of Ghia et al. (1982), Re = {reynolds}", scene.name),
+        &["y_over_l", "u_ghia", "u_sph"],
+        &at_ghia(&cmp.ghia_u),
+    )?;
+    csv::write_table(
+        &out.join("v_centerline_ghia.csv"),
+        &format!("{}: v / U on y = L/2 at the points of Ghia et al. (1982), Re = {reynolds}", scene.name),
+        &["x_over_l", "v_ghia", "v_sph"],
+        &at_ghia(&cmp.ghia_v),
+    )?;
+    plot::cavity_profiles(
+        &out.join("centerlines.png"),
+        &format!(
+            "{} (Re = {reynolds}), {:.0} x {:.0} particles",
+            scene.name,
+            (scene.domain.size().x / scene.dx).round() + 1.0,
+            (scene.domain.size().y / scene.dx).round() + 1.0
+        ),
+        cmp,
+    )
+}
+
+fn progress_bar(show: bool) -> ProgressBar {
+    if !show || !std::io::stderr().is_terminal() {
+        return ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden());
+    }
+    let bar = ProgressBar::new(1000);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% of end time  {msg}  ETA {eta}")
+            .expect("valid template"),
+    );
+    bar
+}

@@ -1,0 +1,277 @@
+//! The case file as written: TOML, SI units, every key named by word. Unknown keys are
+//! rejected here (`deny_unknown_fields`); meaning and ranges are checked in
+//! [`super::Scene::from_case`].
+
+use crate::sph::boundary::WallCondition;
+use crate::sph::kernel::KernelKind;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    /// Short name; the default output folder is `out/<name>`.
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub fluid: FluidSection,
+    pub domain: DomainSection,
+    /// Walls inside the domain besides its four sides (`[[walls]]`).
+    #[serde(default)]
+    pub walls: Vec<WallSection>,
+    pub resolution: ResolutionSection,
+    #[serde(default)]
+    pub sph: SphSection,
+    pub time: TimeSection,
+    #[serde(default)]
+    pub solver: SolverSection,
+    #[serde(default)]
+    pub output: OutputSection,
+    #[serde(default)]
+    pub scales: ScalesSection,
+    #[serde(default)]
+    pub validation: Option<ValidationSection>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSection {
+    /// kg/m^3.
+    pub density: f64,
+    /// Dynamic viscosity, Pa s.
+    pub viscosity: f64,
+    /// Body force per unit mass, m/s^2 (gravity included).
+    #[serde(default)]
+    pub body_force: [f64; 2],
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSection {
+    pub min: [f64; 2],
+    pub max: [f64; 2],
+    pub sides: SidesSection,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SidesSection {
+    pub bottom: SideSection,
+    pub right: SideSection,
+    pub top: SideSection,
+    pub left: SideSection,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SideCondition {
+    NoSlip,
+    FreeSlip,
+    ZeroGradient,
+    Periodic,
+}
+
+impl SideCondition {
+    pub fn wall(self) -> Option<WallCondition> {
+        match self {
+            SideCondition::NoSlip => Some(WallCondition::NoSlip),
+            SideCondition::FreeSlip => Some(WallCondition::FreeSlip),
+            SideCondition::ZeroGradient => Some(WallCondition::ZeroGradient),
+            SideCondition::Periodic => None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SideSection {
+    pub condition: SideCondition,
+    /// Wall velocity, m/s (tangential: a side does not move through the fluid).
+    #[serde(default)]
+    pub velocity: [f64; 2],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShapeKind {
+    /// A straight wall from `from` to `to`; the fluid is on its left.
+    Segment,
+    /// A closed polygon through `points`; `solid = true` (default) makes it an obstacle.
+    Polygon,
+    /// A circular obstacle.
+    Circle,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSection {
+    pub shape: ShapeKind,
+    pub condition: WallCondition,
+    #[serde(default)]
+    pub velocity: [f64; 2],
+    pub from: Option<[f64; 2]>,
+    pub to: Option<[f64; 2]>,
+    pub points: Option<Vec<[f64; 2]>>,
+    pub solid: Option<bool>,
+    pub center: Option<[f64; 2]>,
+    pub radius: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResolutionSection {
+    /// Particles across the domain's shorter side, wall rows included.
+    pub particles: Option<u32>,
+    /// Particle spacing, m.
+    pub spacing: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallTreatment {
+    /// Multiple boundary tangent ghosts (the seed's method).
+    Mbt,
+    /// Wall particles as plain neighbours, no ghosts: the truncated kernel, kept to show
+    /// what the ghosts are for.
+    None,
+}
+
+impl WallTreatment {
+    pub fn name(self) -> &'static str {
+        match self {
+            WallTreatment::Mbt => "mbt",
+            WallTreatment::None => "none",
+        }
+    }
+}
+
+fn default_kernel() -> KernelKind {
+    KernelKind::QuinticSpline
+}
+fn one() -> f64 {
+    1.0
+}
+fn default_shifting() -> f64 {
+    2.0
+}
+fn default_wall_treatment() -> WallTreatment {
+    WallTreatment::Mbt
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphSection {
+    #[serde(default = "default_kernel")]
+    pub kernel: KernelKind,
+    #[serde(default = "one")]
+    pub h_over_dx: f64,
+    #[serde(default = "default_wall_treatment")]
+    pub wall_treatment: WallTreatment,
+    /// Particle shifting coefficient A (Lind et al. 2012); 0 turns shifting off.
+    #[serde(default = "default_shifting")]
+    pub shifting: f64,
+}
+
+impl Default for SphSection {
+    fn default() -> Self {
+        SphSection {
+            kernel: default_kernel(),
+            h_over_dx: 1.0,
+            wall_treatment: default_wall_treatment(),
+            shifting: default_shifting(),
+        }
+    }
+}
+
+fn default_cfl() -> f64 {
+    0.25
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSection {
+    /// Simulated end time, s.
+    pub end: f64,
+    /// Stop earlier once the kinetic energy changes by less than this fraction over one
+    /// `steady_window`.
+    pub steady_tolerance: Option<f64>,
+    /// Simulated time between steady-state checks, s (default: one convective time L/U).
+    pub steady_window: Option<f64>,
+    /// Factor of the advective limit dt <= cfl h / max|v| (seed Eq. 15: 0.25).
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Upper bound on dt, s.
+    pub dt_max: Option<f64>,
+    /// A fixed dt, s, instead of the adaptive rule.
+    pub fixed_dt: Option<f64>,
+}
+
+fn default_tolerance() -> f64 {
+    1e-6
+}
+fn default_max_iterations() -> u32 {
+    5000
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSection {
+    /// Relative residual of the pressure Poisson solve.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: u32,
+}
+
+impl Default for SolverSection {
+    fn default() -> Self {
+        SolverSection {
+            tolerance: default_tolerance(),
+            max_iterations: default_max_iterations(),
+        }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Simulated time between output steps, s (default: end / 20).
+    pub interval: Option<f64>,
+    /// Write ParaView files on output steps.
+    #[serde(default = "yes")]
+    pub vtk: bool,
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        OutputSection {
+            interval: None,
+            vtk: true,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScalesSection {
+    /// Reference length L, m (default: the domain's shorter side).
+    pub length: Option<f64>,
+    /// Reference speed U, m/s (default: the fastest wall).
+    pub speed: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReferenceData {
+    /// Ghia, Ghia & Shin (1982) cavity centre lines; Re from the scales picks the table.
+    Ghia1982,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationSection {
+    pub reference: ReferenceData,
+}

@@ -1,0 +1,257 @@
+//! Geometry to particles: wall particles at the fluid spacing with their normals, and the
+//! fluid lattice with everything inside obstacles or on walls removed.
+
+use crate::sph::boundary::WallCondition;
+use crate::sph::domain::Domain;
+use glam::DVec2;
+
+/// A wall's shape, in SI coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// Fluid on the left of `from -> to`. `closed_end`: whether the `to` end gets a particle
+    /// (not where a periodic axis brings it back onto `from`).
+    Segment { from: DVec2, to: DVec2, closed_end: bool },
+    /// Closed polygon. `solid`: the interior is an obstacle (normals point out of it);
+    /// otherwise it is a container (normals point in).
+    Polygon { points: Vec<DVec2>, solid: bool },
+    /// A circular obstacle.
+    Circle { center: DVec2, radius: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Wall {
+    pub shape: Shape,
+    pub condition: WallCondition,
+    pub velocity: DVec2,
+    /// Where the wall came from, for messages (`domain.sides.top`, `walls[0]`).
+    pub label: String,
+}
+
+/// Wall particles, struct of arrays.
+#[derive(Clone, Debug, Default)]
+pub struct WallParticles {
+    pub position: Vec<DVec2>,
+    pub normal: Vec<DVec2>,
+    pub velocity: Vec<DVec2>,
+    pub condition: Vec<WallCondition>,
+}
+
+impl WallParticles {
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+    fn push(&mut self, p: DVec2, n: DVec2, v: DVec2, c: WallCondition) {
+        self.position.push(p);
+        self.normal.push(n);
+        self.velocity.push(v);
+        self.condition.push(c);
+    }
+}
+
+fn left_normal(d: DVec2) -> DVec2 {
+    DVec2::new(-d.y, d.x).normalize()
+}
+
+/// Where two walls share a particle, the stricter condition holds.
+fn stricter(a: WallCondition, b: WallCondition) -> WallCondition {
+    use WallCondition::*;
+    match (a, b) {
+        (NoSlip, _) | (_, NoSlip) => NoSlip,
+        (FreeSlip, _) | (_, FreeSlip) => FreeSlip,
+        _ => ZeroGradient,
+    }
+}
+
+fn signed_area(points: &[DVec2]) -> f64 {
+    let n = points.len();
+    (0..n)
+        .map(|i| points[i].perp_dot(points[(i + 1) % n]))
+        .sum::<f64>()
+        * 0.5
+}
+
+/// Places particles on every wall at spacing close to `dx` (each edge divided evenly).
+/// Particles that coincide (shared corners) are merged: their normals are summed and
+/// normalised (the bisector), their velocities averaged, the stricter condition kept.
+pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles {
+    let mut out = WallParticles::default();
+    let mut weight: Vec<f64> = Vec::new();
+    let mut add = |out: &mut WallParticles, p: DVec2, n: DVec2, v: DVec2, c: WallCondition| {
+        let p = domain.wrap(p);
+        let tol = 1e-6 * dx;
+        if let Some(k) = out
+            .position
+            .iter()
+            .position(|q| domain.min_image(*q - p).length() < tol)
+        {
+            out.normal[k] += n;
+            out.velocity[k] = (out.velocity[k] * weight[k] + v) / (weight[k] + 1.0);
+            out.condition[k] = stricter(out.condition[k], c);
+            weight[k] += 1.0;
+        } else {
+            out.push(p, n, v, c);
+            weight.push(1.0);
+        }
+    };
+    for wall in walls {
+        let (v, c) = (wall.velocity, wall.condition);
+        match &wall.shape {
+            Shape::Segment {
+                from,
+                to,
+                closed_end,
+            } => {
+                let d = *to - *from;
+                let n = left_normal(d);
+                let k = (d.length() / dx).round().max(1.0) as usize;
+                let last = if *closed_end { k } else { k - 1 };
+                for i in 0..=last {
+                    add(&mut out, *from + d * (i as f64 / k as f64), n, v, c);
+                }
+            }
+            Shape::Polygon { points, solid } => {
+                // Counter-clockwise polygons have their interior on the left of each edge.
+                let ccw = signed_area(points) > 0.0;
+                let into_fluid = if *solid == ccw { -1.0 } else { 1.0 };
+                let m = points.len();
+                for e in 0..m {
+                    let (a, b) = (points[e], points[(e + 1) % m]);
+                    let d = b - a;
+                    let n = left_normal(d) * into_fluid;
+                    let k = (d.length() / dx).round().max(1.0) as usize;
+                    for i in 0..=k {
+                        add(&mut out, a + d * (i as f64 / k as f64), n, v, c);
+                    }
+                }
+            }
+            Shape::Circle { center, radius } => {
+                let k = ((std::f64::consts::TAU * radius / dx).round() as usize).max(8);
+                for i in 0..k {
+                    let a = std::f64::consts::TAU * i as f64 / k as f64;
+                    let n = DVec2::new(a.cos(), a.sin());
+                    add(&mut out, *center + n * *radius, n, v, c);
+                }
+            }
+        }
+    }
+    for n in &mut out.normal {
+        *n = n.normalize();
+    }
+    out
+}
+
+fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let d = b - a;
+    let t = ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+    (p - (a + d * t)).length()
+}
+
+fn inside_polygon(p: DVec2, points: &[DVec2]) -> bool {
+    let mut inside = false;
+    let n = points.len();
+    for i in 0..n {
+        let (a, b) = (points[i], points[(i + 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// Whether a point is fluid: inside the box, outside every obstacle, inside every
+/// container polygon, and at least half a spacing from every wall.
+pub fn is_fluid(p: DVec2, walls: &[Wall], dx: f64) -> bool {
+    let clearance = 0.5 * dx * (1.0 - 1e-9);
+    walls.iter().all(|w| match &w.shape {
+        Shape::Segment { from, to, .. } => segment_distance(p, *from, *to) >= clearance,
+        Shape::Polygon { points, solid } => {
+            let n = points.len();
+            let near = (0..n).any(|i| segment_distance(p, points[i], points[(i + 1) % n]) < clearance);
+            !near && inside_polygon(p, points) != *solid
+        }
+        Shape::Circle { center, radius } => (p - *center).length() >= radius + clearance,
+    })
+}
+
+/// The fluid lattice: points min + (i, j) dx inside the box (along a periodic axis the
+/// last column is the first one again, so it is left out), kept where [`is_fluid`] says so.
+pub fn fluid_lattice(domain: &Domain, walls: &[Wall], dx: f64) -> Vec<DVec2> {
+    let size = domain.size();
+    let count = |axis: usize| {
+        let n = (size[axis] / dx * (1.0 + 1e-9)).floor() as usize;
+        if domain.periodic[axis] { n } else { n + 1 }
+    };
+    let (nx, ny) = (count(0), count(1));
+    let mut out = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            let p = domain.min + DVec2::new(i as f64, j as f64) * dx;
+            if is_fluid(p, walls, dx) {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> (Domain, Vec<Wall>) {
+        let d = Domain {
+            min: DVec2::ZERO,
+            max: DVec2::ONE,
+            periodic: [false; 2],
+        };
+        let c = [DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y];
+        let walls = (0..4)
+            .map(|k| Wall {
+                shape: Shape::Segment {
+                    from: c[k],
+                    to: c[(k + 1) % 4],
+                    closed_end: true,
+                },
+                condition: WallCondition::NoSlip,
+                velocity: if k == 2 { DVec2::X } else { DVec2::ZERO },
+                label: format!("side {k}"),
+            })
+            .collect::<Vec<_>>();
+        (d, walls)
+    }
+
+    #[test]
+    fn a_box_has_shared_corners_with_bisector_normals() {
+        let (d, walls) = square();
+        let w = wall_particles(&walls, 0.1, &d);
+        assert_eq!(w.len(), 40);
+        let k = w.position.iter().position(|p| p.length() < 1e-12).unwrap();
+        assert!((w.normal[k] - DVec2::ONE.normalize()).length() < 1e-12);
+        let top = w.position.iter().position(|p| (*p - DVec2::ONE).length() < 1e-12).unwrap();
+        assert!((w.velocity[top].x - 0.5).abs() < 1e-12);
+        let fluid = fluid_lattice(&d, &walls, 0.1);
+        assert_eq!(fluid.len(), 81);
+    }
+
+    #[test]
+    fn obstacles_remove_the_fluid_inside_them() {
+        let (d, mut walls) = square();
+        walls.push(Wall {
+            shape: Shape::Circle {
+                center: DVec2::splat(0.5),
+                radius: 0.2,
+            },
+            condition: WallCondition::NoSlip,
+            velocity: DVec2::ZERO,
+            label: "c".into(),
+        });
+        let fluid = fluid_lattice(&d, &walls, 0.05);
+        assert!(fluid.iter().all(|p| (*p - DVec2::splat(0.5)).length() >= 0.225 - 1e-9));
+        let w = wall_particles(&walls[4..], 0.05, &d);
+        assert_eq!(w.len(), 25);
+        assert!(w.position.iter().zip(&w.normal).all(|(p, n)| (*p - DVec2::splat(0.5)).normalize().dot(*n) > 0.999));
+    }
+}

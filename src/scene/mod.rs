@@ -1,0 +1,520 @@
+//! What the user describes: the case file, checked and resolved into a [`Scene`].
+//!
+//! Loading goes: TOML text -> [`case::CaseFile`] (unknown keys rejected, errors carry
+//! the line) -> `--set` overrides -> [`Scene::from_case`] (ranges and meaning checked,
+//! errors name the key and its line).
+
+pub mod case;
+pub mod error;
+pub mod geometry;
+
+use crate::sph::boundary::WallCondition;
+use crate::sph::domain::Domain;
+use crate::sph::kernel::Kernel;
+use case::{CaseFile, ReferenceData, ShapeKind, SideCondition, WallTreatment};
+pub use error::CaseError;
+use geometry::{Shape, Wall};
+use glam::DVec2;
+use std::path::Path;
+
+/// Published data a run is compared with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reference {
+    /// Ghia, Ghia & Shin (1982) at this Reynolds number (100 or 1000).
+    Ghia1982 { reynolds: u32 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeSpec {
+    pub end: f64,
+    pub steady_tolerance: Option<f64>,
+    pub steady_window: f64,
+    pub cfl: f64,
+    pub dt_max: f64,
+    pub fixed_dt: Option<f64>,
+}
+
+/// A checked scene in SI units, ready for a plan and a backend.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub description: String,
+    pub density: f64,
+    /// Dynamic viscosity mu, Pa s.
+    pub viscosity: f64,
+    pub body_force: DVec2,
+    pub domain: Domain,
+    /// The domain's sides and the extra walls, as shapes with their conditions.
+    pub walls: Vec<Wall>,
+    pub dx: f64,
+    pub kernel: Kernel,
+    pub wall_treatment: WallTreatment,
+    pub shifting: f64,
+    pub time: TimeSpec,
+    pub tolerance: f64,
+    pub max_iterations: u32,
+    pub output_interval: f64,
+    pub vtk: bool,
+    pub length_scale: f64,
+    pub speed_scale: f64,
+    pub reference: Option<Reference>,
+    /// The case as resolved (overrides applied), echoed into summary.json.
+    pub case: CaseFile,
+}
+
+impl Scene {
+    /// Kinematic viscosity nu = mu / rho.
+    pub fn nu(&self) -> f64 {
+        self.viscosity / self.density
+    }
+
+    /// Re = U L / nu with the scene's scales.
+    pub fn reynolds(&self) -> f64 {
+        self.speed_scale * self.length_scale / self.nu()
+    }
+
+    /// Loads a case file, applies `--set KEY=VALUE` overrides and checks it.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, CaseError> {
+        let file = path.display().to_string();
+        let source = std::fs::read_to_string(path).map_err(|e| CaseError {
+            file: file.clone(),
+            line: None,
+            key: String::new(),
+            message: format!("cannot read the case file: {e}"),
+        })?;
+        Self::from_source(&file, &source, overrides)
+    }
+
+    /// As [`Scene::load`], from the text of a case file; `file` names it in errors.
+    pub fn from_source(file: &str, source: &str, overrides: &[String]) -> Result<Scene, CaseError> {
+        let parse_error = |e: toml::de::Error, line_source: &str| {
+            let line = e
+                .span()
+                .map(|s| line_source[..s.start.min(line_source.len())].matches('\n').count() + 1);
+            CaseError {
+                file: file.to_string(),
+                line,
+                key: String::new(),
+                message: e.message().to_string(),
+            }
+        };
+        let case: CaseFile = toml::from_str(source).map_err(|e| parse_error(e, source))?;
+        let case = if overrides.is_empty() {
+            case
+        } else {
+            let mut table: toml::Table = toml::from_str(source).map_err(|e| parse_error(e, source))?;
+            for o in overrides {
+                apply_override(&mut table, o).map_err(|message| CaseError {
+                    file: file.to_string(),
+                    line: None,
+                    key: format!("--set {o}"),
+                    message,
+                })?;
+            }
+            let text = toml::to_string(&table).expect("a TOML table serialises");
+            toml::from_str(&text).map_err(|e| {
+                let mut err = parse_error(e, &text);
+                err.line = None;
+                err.message = format!("after --set {}: {}", overrides.join(" "), err.message);
+                err
+            })?
+        };
+        Scene::from_case(file, source, case)
+    }
+
+    /// Checks ranges and meaning; `source` is only used to find lines for messages.
+    pub fn from_case(file: &str, source: &str, case: CaseFile) -> Result<Scene, CaseError> {
+        let err = |key: &str, message: String| CaseError {
+            file: file.to_string(),
+            line: error::line_of(source, key),
+            key: key.to_string(),
+            message,
+        };
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(err(key, format!("expected a positive number, found {v}")))
+            }
+        };
+        let finite2 = |key: &str, v: [f64; 2]| {
+            if v.iter().all(|x| x.is_finite()) {
+                Ok(DVec2::from(v))
+            } else {
+                Err(err(key, format!("expected two finite numbers, found {v:?}")))
+            }
+        };
+        let density = positive("fluid.density", case.fluid.density)?;
+        let viscosity = case.fluid.viscosity;
+        if !(viscosity.is_finite() && viscosity >= 0.0) {
+            return Err(err(
+                "fluid.viscosity",
+                format!("expected a non-negative dynamic viscosity in Pa s, found {viscosity}"),
+            ));
+        }
+        let body_force = finite2("fluid.body_force", case.fluid.body_force)?;
+        let min = finite2("domain.min", case.domain.min)?;
+        let max = finite2("domain.max", case.domain.max)?;
+        if !(max.x > min.x && max.y > min.y) {
+            return Err(err(
+                "domain.max",
+                format!("expected max > min on both axes, found min {min} and max {max}"),
+            ));
+        }
+        let s = &case.domain.sides;
+        let sides = [
+            ("bottom", &s.bottom),
+            ("right", &s.right),
+            ("top", &s.top),
+            ("left", &s.left),
+        ];
+        let periodic_x = s.left.condition == SideCondition::Periodic;
+        let periodic_y = s.bottom.condition == SideCondition::Periodic;
+        for (a, b, axis) in [("left", "right", "x"), ("bottom", "top", "y")] {
+            let ca = sides.iter().find(|s| s.0 == a).unwrap().1.condition;
+            let cb = sides.iter().find(|s| s.0 == b).unwrap().1.condition;
+            if (ca == SideCondition::Periodic) != (cb == SideCondition::Periodic) {
+                return Err(err(
+                    &format!("domain.sides.{b}.condition"),
+                    format!("a periodic {axis} axis needs both {a} and {b} periodic, found {a} {ca:?} and {b} {cb:?}; the fluid would not be enclosed"),
+                ));
+            }
+        }
+        let domain = Domain {
+            min,
+            max,
+            periodic: [periodic_x, periodic_y],
+        };
+        let size = max - min;
+        let shorter = size.x.min(size.y);
+
+        let dx = match (case.resolution.particles, case.resolution.spacing) {
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    "resolution",
+                    "expected either `particles` or `spacing`, not both".into(),
+                ));
+            }
+            (None, None) => {
+                return Err(err(
+                    "resolution",
+                    "expected `particles` (across the shorter side, wall rows included) or `spacing` (m)".into(),
+                ));
+            }
+            (Some(n), None) => {
+                if n < 2 {
+                    return Err(err("resolution.particles", format!("expected at least 2, found {n}")));
+                }
+                shorter / (n - 1) as f64
+            }
+            (None, Some(dx)) => positive("resolution.spacing", dx)?,
+        };
+        for axis in 0..2 {
+            if domain.periodic[axis] {
+                let cells = size[axis] / dx;
+                if (cells - cells.round()).abs() > 1e-6 * cells {
+                    return Err(err(
+                        "resolution",
+                        format!(
+                            "the periodic {} axis is {} m long, which is not a whole number of spacings {dx} m ({cells:.4}); choose `spacing` so that it is",
+                            ["x", "y"][axis],
+                            size[axis]
+                        ),
+                    ));
+                }
+            }
+        }
+
+        let h_over_dx = positive("sph.h_over_dx", case.sph.h_over_dx)?;
+        if !(0.5..=3.0).contains(&h_over_dx) {
+            return Err(err("sph.h_over_dx", format!("expected a value in [0.5, 3], found {h_over_dx}")));
+        }
+        let kernel = Kernel::new(case.sph.kernel, h_over_dx * dx);
+        if !(case.sph.shifting.is_finite() && case.sph.shifting >= 0.0) {
+            return Err(err(
+                "sph.shifting",
+                format!("expected a non-negative shifting coefficient (0 turns it off), found {}", case.sph.shifting),
+            ));
+        }
+        let needed = 2.0 * kernel.support() + 2.0 * dx;
+        if shorter < needed {
+            return Err(err(
+                "resolution",
+                format!(
+                    "too coarse for the kernel support: the shorter side ({shorter} m) holds {:.1} spacings, and a {} kernel with h/dx = {h_over_dx} needs at least {:.1}",
+                    shorter / dx,
+                    case.sph.kernel.name(),
+                    needed / dx
+                ),
+            ));
+        }
+        for axis in 0..2 {
+            if domain.periodic[axis] && size[axis] < 3.0 * kernel.support() {
+                return Err(err(
+                    "domain",
+                    format!(
+                        "a periodic axis must be at least three kernel supports long ({} m), found {} m",
+                        3.0 * kernel.support(),
+                        size[axis]
+                    ),
+                ));
+            }
+        }
+
+        // The sides become walls with the fluid on their left (counter-clockwise box).
+        let corners = [min, DVec2::new(max.x, min.y), max, DVec2::new(min.x, max.y)];
+        let mut walls = Vec::new();
+        for (k, (name, side)) in sides.iter().enumerate() {
+            let Some(condition) = side.condition.wall() else {
+                continue;
+            };
+            let key = format!("domain.sides.{name}.velocity");
+            let velocity = finite2(&key, side.velocity)?;
+            let (from, to) = (corners[k], corners[(k + 1) % 4]);
+            let along = (to - from).normalize();
+            if velocity.dot(along.perp()).abs() > 1e-12 * velocity.length().max(1e-300) {
+                return Err(err(&key, format!("expected a velocity along the side (a side cannot move through the fluid), found {velocity}")));
+            }
+            let axis_periodic = domain.periodic[if k % 2 == 0 { 0 } else { 1 }];
+            walls.push(Wall {
+                shape: Shape::Segment {
+                    from,
+                    to,
+                    closed_end: !axis_periodic,
+                },
+                condition,
+                velocity,
+                label: format!("domain.sides.{name}"),
+            });
+        }
+        for (k, w) in case.walls.iter().enumerate() {
+            let key = |field: &str| format!("walls[{k}].{field}");
+            let need = |field: &str| err(&key(field), format!("required for shape = \"{}\"", shape_name(w.shape)));
+            let unused = |field: &str, present: bool| {
+                if present {
+                    Err(err(&key(field), format!("not a key of shape = \"{}\"", shape_name(w.shape))))
+                } else {
+                    Ok(())
+                }
+            };
+            let velocity = finite2(&key("velocity"), w.velocity)?;
+            let shape = match w.shape {
+                ShapeKind::Segment => {
+                    unused("points", w.points.is_some())?;
+                    unused("center", w.center.is_some())?;
+                    unused("radius", w.radius.is_some())?;
+                    unused("solid", w.solid.is_some())?;
+                    let from = finite2(&key("from"), w.from.ok_or_else(|| need("from"))?)?;
+                    let to = finite2(&key("to"), w.to.ok_or_else(|| need("to"))?)?;
+                    if (to - from).length() < dx {
+                        return Err(err(&key("to"), format!("expected a segment at least one spacing ({dx} m) long")));
+                    }
+                    Shape::Segment {
+                        from,
+                        to,
+                        closed_end: true,
+                    }
+                }
+                ShapeKind::Polygon => {
+                    unused("from", w.from.is_some())?;
+                    unused("to", w.to.is_some())?;
+                    unused("center", w.center.is_some())?;
+                    unused("radius", w.radius.is_some())?;
+                    let raw = w.points.as_ref().ok_or_else(|| need("points"))?;
+                    if raw.len() < 3 {
+                        return Err(err(&key("points"), format!("expected at least 3 points, found {}", raw.len())));
+                    }
+                    let points = raw
+                        .iter()
+                        .map(|p| finite2(&key("points"), *p))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    Shape::Polygon {
+                        points,
+                        solid: w.solid.unwrap_or(true),
+                    }
+                }
+                ShapeKind::Circle => {
+                    unused("from", w.from.is_some())?;
+                    unused("to", w.to.is_some())?;
+                    unused("points", w.points.is_some())?;
+                    unused("solid", w.solid.is_some())?;
+                    let center = finite2(&key("center"), w.center.ok_or_else(|| need("center"))?)?;
+                    let radius = positive(&key("radius"), w.radius.ok_or_else(|| need("radius"))?)?;
+                    if std::f64::consts::TAU * radius < 8.0 * dx {
+                        return Err(err(&key("radius"), format!("too small for the resolution: a circle needs a circumference of at least 8 spacings ({} m)", 8.0 * dx)));
+                    }
+                    if w.condition == WallCondition::NoSlip && velocity != DVec2::ZERO {
+                        return Err(err(&key("velocity"), "a circle does not move in this version: expected [0, 0]".into()));
+                    }
+                    Shape::Circle { center, radius }
+                }
+            };
+            let inside = |p: DVec2| {
+                let tol = 1e-9 * shorter;
+                p.x >= min.x - tol && p.x <= max.x + tol && p.y >= min.y - tol && p.y <= max.y + tol
+            };
+            let fits = match &shape {
+                Shape::Segment { from, to, .. } => inside(*from) && inside(*to),
+                Shape::Polygon { points, .. } => points.iter().all(|p| inside(*p)),
+                Shape::Circle { center, radius } => {
+                    inside(*center - DVec2::splat(*radius)) && inside(*center + DVec2::splat(*radius))
+                }
+            };
+            if !fits {
+                return Err(err(&key("shape"), format!("the wall leaves the domain [{min}, {max}]")));
+            }
+            walls.push(Wall {
+                shape,
+                condition: w.condition,
+                velocity,
+                label: format!("walls[{k}]"),
+            });
+        }
+
+        let t = &case.time;
+        let end = positive("time.end", t.end)?;
+        let cfl = positive("time.cfl", t.cfl)?;
+        if cfl > 1.0 {
+            return Err(err("time.cfl", format!("expected a CFL factor in (0, 1], found {cfl}")));
+        }
+        if let Some(tol) = t.steady_tolerance {
+            positive("time.steady_tolerance", tol)?;
+        }
+        let dt_max = match t.dt_max {
+            Some(v) => positive("time.dt_max", v)?,
+            None => f64::INFINITY,
+        };
+        if let Some(v) = t.fixed_dt {
+            positive("time.fixed_dt", v)?;
+        }
+        let tolerance = positive("solver.tolerance", case.solver.tolerance)?;
+        if tolerance >= 1.0 {
+            return Err(err("solver.tolerance", format!("expected a relative residual below 1, found {tolerance}")));
+        }
+        if case.solver.max_iterations == 0 {
+            return Err(err("solver.max_iterations", "expected at least 1".into()));
+        }
+        let length_scale = match case.scales.length {
+            Some(v) => positive("scales.length", v)?,
+            None => shorter,
+        };
+        let fastest_wall = walls.iter().map(|w| w.velocity.length()).fold(0.0, f64::max);
+        let speed_scale = match case.scales.speed {
+            Some(v) => positive("scales.speed", v)?,
+            None if fastest_wall > 0.0 => fastest_wall,
+            None => {
+                return Err(err(
+                    "scales.speed",
+                    "no wall moves, so the reference speed U cannot be inferred: expected `speed` (m/s)".into(),
+                ));
+            }
+        };
+        let steady_window = match t.steady_window {
+            Some(v) => positive("time.steady_window", v)?,
+            None => length_scale / speed_scale,
+        };
+        let output_interval = match case.output.interval {
+            Some(v) => positive("output.interval", v)?,
+            None => end / 20.0,
+        };
+        let nu = viscosity / density;
+        let reference = match case.validation.as_ref().map(|v| v.reference) {
+            None => None,
+            Some(ReferenceData::Ghia1982) => {
+                let re = speed_scale * length_scale / nu;
+                let table = [100u32, 1000]
+                    .into_iter()
+                    .find(|r| (re / *r as f64 - 1.0).abs() < 0.01)
+                    .ok_or_else(|| {
+                        err(
+                            "validation.reference",
+                            format!("Ghia et al. (1982) data here are for Re = 100 and 1000; this scene has Re = U L / nu = {re:.3}"),
+                        )
+                    })?;
+                Some(Reference::Ghia1982 { reynolds: table })
+            }
+        };
+        let scene = Scene {
+            name: case.name.clone(),
+            description: case.description.clone(),
+            density,
+            viscosity,
+            body_force,
+            domain,
+            walls,
+            dx,
+            kernel,
+            wall_treatment: case.sph.wall_treatment,
+            shifting: case.sph.shifting,
+            time: TimeSpec {
+                end,
+                steady_tolerance: t.steady_tolerance,
+                steady_window,
+                cfl,
+                dt_max,
+                fixed_dt: t.fixed_dt,
+            },
+            tolerance,
+            max_iterations: case.solver.max_iterations,
+            output_interval,
+            vtk: case.output.vtk,
+            length_scale,
+            speed_scale,
+            reference,
+            case,
+        };
+        if geometry::fluid_lattice(&scene.domain, &scene.walls, dx).is_empty() {
+            return Err(err("domain", "no fluid particle fits inside the walls".into()));
+        }
+        Ok(scene)
+    }
+}
+
+fn shape_name(s: ShapeKind) -> &'static str {
+    match s {
+        ShapeKind::Segment => "segment",
+        ShapeKind::Polygon => "polygon",
+        ShapeKind::Circle => "circle",
+    }
+}
+
+/// Applies one `KEY=VALUE` (dotted key; `walls[0].radius` or `walls.0.radius` reach into
+/// arrays). The value is read as TOML, and as a string where it is not valid TOML.
+pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), String> {
+    let (key, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| "expected KEY=VALUE".to_string())?;
+    let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {}", value.trim())) {
+        Ok(mut t) => t.remove("v").expect("parsed key"),
+        Err(_) => toml::Value::String(value.trim().to_string()),
+    };
+    let path: Vec<String> = key
+        .trim()
+        .replace('[', ".")
+        .replace(']', "")
+        .split('.')
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .collect();
+    if path.is_empty() {
+        return Err("empty key".into());
+    }
+    let mut node = table
+        .entry(path[0].clone())
+        .or_insert_with(|| toml::Value::Table(Default::default()));
+    for part in &path[1..] {
+        node = match node {
+            toml::Value::Table(t) => t
+                .entry(part.clone())
+                .or_insert_with(|| toml::Value::Table(Default::default())),
+            toml::Value::Array(a) => {
+                let i: usize = part.parse().map_err(|_| format!("`{part}` is not an array index"))?;
+                let len = a.len();
+                a.get_mut(i).ok_or_else(|| format!("index {i} is past the end of an array of {len}"))?
+            }
+            _ => return Err(format!("`{part}` is below a value that is not a table")),
+        };
+    }
+    *node = value;
+    Ok(())
+}

@@ -1,0 +1,108 @@
+//! The multiple boundary tangent (MBT) ghost rule of the seed (§2.3, steps 1-6), exactly as
+//! DESIGN.md §4 states it, backend-free.
+//!
+//! For a receiver i (a fluid particle, or any point where a field is sampled):
+//! - B(i): wall particles within the support of i;
+//! - for b in B(i) and each fluid particle j within the support of b, the mirror image
+//!   g = r_j - 2 ((r_j - r_b) . n_b) n_b is a ghost neighbour of i when |r_i - g| is inside
+//!   the support and the mother j is itself inside the support of i (the corner rule);
+//! - n_ij = how many b in B(i) give such a ghost of j; each of them carries m_j / n_ij.
+//!
+//! Every "inside the support" test goes through [`within`], whose small margin makes the
+//! decision for (i, j) and (j, i) agree on a lattice where ghosts sit exactly on the support
+//! radius: reflection is an isometry, so the exact distances agree but their round-off may
+//! not.
+
+use glam::DVec2;
+
+/// Relative margin of the support test (r < kappa h (1 - MARGIN)).
+pub const MARGIN: f64 = 1e-9;
+
+/// `|d| < support (1 - MARGIN)`.
+#[inline]
+pub fn within(d: DVec2, support: f64) -> bool {
+    let s = support * (1.0 - MARGIN);
+    d.length_squared() < s * s
+}
+
+/// Mirror image of the point `p` about the tangent line through `b` with unit normal `n`.
+#[inline]
+pub fn mirror(p: DVec2, b: DVec2, n: DVec2) -> DVec2 {
+    p - 2.0 * (p - b).dot(n) * n
+}
+
+/// One ghost neighbour of a receiver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ghost {
+    /// The fluid particle mirrored.
+    pub mother: u32,
+    /// The wall particle whose tangent it was mirrored about.
+    pub wall: u32,
+    /// r_i - r_g, the receiver minus the ghost.
+    pub offset: DVec2,
+    /// 1 / n_ij: the ghost's share of its mother's mass.
+    pub share: f64,
+}
+
+/// A candidate near the receiver, as the vector from the receiver to it (minimum image).
+#[derive(Clone, Copy, Debug)]
+pub struct Near {
+    pub index: u32,
+    pub d: DVec2,
+}
+
+/// A wall particle near the receiver: its index, the vector from the receiver to it, and
+/// its unit normal (into the fluid).
+#[derive(Clone, Copy, Debug)]
+pub struct NearWall {
+    pub index: u32,
+    pub d: DVec2,
+    pub normal: DVec2,
+}
+
+/// Appends the MBT ghosts of one receiver to `out`.
+///
+/// `fluids` are the fluid particles near the receiver (a fluid receiver lists itself with
+/// d = 0: its own mirror images are ghosts too), `walls` the wall particles near it. The
+/// receiver sits at the origin of both lists.
+pub fn ghosts_for_receiver(support: f64, fluids: &[Near], walls: &[NearWall], out: &mut Vec<Ghost>) {
+    for j in fluids.iter().filter(|j| within(j.d, support)) {
+        let first = out.len();
+        for b in walls.iter().filter(|b| within(b.d, support)) {
+            if !within(j.d - b.d, support) {
+                continue;
+            }
+            let g = mirror(j.d, b.d, b.normal);
+            if within(g, support) {
+                out.push(Ghost {
+                    mother: j.index,
+                    wall: b.index,
+                    offset: -g,
+                    share: 0.0,
+                });
+            }
+        }
+        let n = out.len() - first;
+        if n > 0 {
+            let share = 1.0 / n as f64;
+            for g in &mut out[first..] {
+                g.share = share;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirror_is_an_isometry_about_the_line() {
+        let b = DVec2::new(0.2, 0.1);
+        let n = DVec2::new(1.0, 1.0).normalize();
+        let p = DVec2::new(0.5, -0.3);
+        let g = mirror(p, b, n);
+        assert!(((p - b).dot(n) + (g - b).dot(n)).abs() < 1e-15);
+        assert!((mirror(g, b, n) - p).length() < 1e-15);
+    }
+}

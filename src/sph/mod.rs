@@ -1,0 +1,9 @@
+//! The numerics, backend-free: kernels, operators, the MBT ghost rule, wall conditions and
+//! the time-step rule. Both backends implement their stages on top of these.
+
+pub mod boundary;
+pub mod domain;
+pub mod kernel;
+pub mod mbt;
+pub mod operators;
+pub mod timestep;

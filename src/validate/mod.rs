@@ -1,0 +1,16 @@
+//! Reference data and error metrics.
+
+pub mod cavity;
+pub mod ghia;
+pub mod sample;
+
+/// L-infinity and L2 (root mean square) of the differences.
+pub fn linf_l2(diff: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut linf, mut sum, mut n) = (0.0f64, 0.0, 0usize);
+    for d in diff {
+        linf = linf.max(d.abs());
+        sum += d * d;
+        n += 1;
+    }
+    (linf, if n > 0 { (sum / n as f64).sqrt() } else { 0.0 })
+}

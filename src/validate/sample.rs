@@ -1,0 +1,60 @@
+//! SPH interpolation of the velocity at arbitrary points, walls treated as for a fluid
+//! particle: the point receives MBT ghosts, and the sum is Shepard-normalised.
+
+use crate::cpu::neighbours::CellGrid;
+use crate::particles::Particles;
+use crate::scene::Scene;
+use crate::scene::case::WallTreatment;
+use crate::sph::mbt::{Near, NearWall, ghosts_for_receiver, within};
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// Velocity at each point: sum_j V_j v_j W / sum_j V_j W over fluid, wall particles and
+/// the point's ghosts.
+pub fn sample_velocity(particles: &Particles, scene: &Scene, points: &[DVec2]) -> Vec<DVec2> {
+    let support = scene.kernel.support();
+    let domain = &scene.domain;
+    let grid = CellGrid::build(domain, support, &particles.position);
+    let p = particles;
+    points
+        .par_iter()
+        .map(|&x| {
+            let mut fluids = Vec::new();
+            let mut walls = Vec::new();
+            let mut num = DVec2::ZERO;
+            let mut den = 0.0;
+            grid.for_each_candidate(x, |j| {
+                let j = j as usize;
+                let d = domain.min_image(p.position[j] - x);
+                if !within(d, support) {
+                    return;
+                }
+                let w = p.volume(j) * scene.kernel.w(d.length());
+                num += w * p.velocity[j];
+                den += w;
+                if p.is_fluid(j) {
+                    fluids.push(Near { index: j as u32, d });
+                } else {
+                    walls.push(NearWall {
+                        index: j as u32,
+                        d,
+                        normal: p.wall_normal[j - p.n_fluid],
+                    });
+                }
+            });
+            if scene.wall_treatment == WallTreatment::Mbt {
+                let mut ghosts = Vec::new();
+                ghosts_for_receiver(support, &fluids, &walls, &mut ghosts);
+                for g in &ghosts {
+                    let (j, b) = (g.mother as usize, g.wall as usize);
+                    let k = b - p.n_fluid;
+                    let vg = p.wall_condition[k].ghost_velocity(p.velocity[j], p.velocity[b], p.wall_normal[k]);
+                    let w = p.volume(j) * g.share * scene.kernel.w(g.offset.length());
+                    num += w * vg;
+                    den += w;
+                }
+            }
+            if den > 0.0 { num / den } else { DVec2::ZERO }
+        })
+        .collect()
+}
