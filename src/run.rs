@@ -93,6 +93,16 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     let mut next_output = scene.output_interval;
     let mut next_check = scene.time.steady_window;
     let mut last_energy: Option<f64> = None;
+    // One row per steady-state window (or output interval when no steady criterion is set):
+    // time, steps, kinetic energy, max |v| / U, PCG iterations over the window.
+    let mut history: Vec<Vec<f64>> = Vec::new();
+    let history_every = if scene.time.steady_tolerance.is_some() {
+        scene.time.steady_window
+    } else {
+        scene.output_interval
+    };
+    let mut next_history = history_every;
+    let mut window_iterations = (0u64, 0u64);
     let mut status = "completed";
     let mut failure = None;
     let mut last_line = Instant::now();
@@ -110,6 +120,8 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             }
         };
         iterations_total += report.pcg.iterations as u64;
+        window_iterations.0 += report.pcg.iterations as u64;
+        window_iterations.1 += 1;
         summary.ppe_iterations_max = summary.ppe_iterations_max.max(report.pcg.iterations);
         summary.ppe_final_residual = report.pcg.relative_residual;
         if !report.pcg.converged {
@@ -130,8 +142,28 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             write_frame(backend.particles(), t, &mut frames)?;
             next_output += scene.output_interval;
         }
+        if t >= next_history * (1.0 - 1e-9) {
+            next_history += history_every;
+            let steps = backend.steps() as f64;
+            let p = backend.particles();
+            let vmax = p.velocity[..p.n_fluid].iter().map(|v| v.length()).fold(0.0, f64::max);
+            history.push(vec![
+                t,
+                steps,
+                p.kinetic_energy(),
+                vmax / scene.speed_scale,
+                window_iterations.0 as f64 / window_iterations.1.max(1) as f64,
+            ]);
+            window_iterations = (0, 0);
+            csv::write_table(
+                &out.join("history.csv"),
+                &format!("{}: kinetic energy (J/m) and max |v| / U over time", scene.name),
+                &["time_s", "steps", "kinetic_energy", "max_speed_over_u", "pcg_iterations_mean"],
+                &history,
+            )?;
+        }
         if let Some(tol) = scene.time.steady_tolerance {
-            if t >= next_check {
+            if t >= next_check * (1.0 - 1e-9) {
                 next_check += scene.time.steady_window;
                 let e = backend.particles().kinetic_energy();
                 if let Some(prev) = last_energy {

@@ -18,14 +18,14 @@ use rayon::prelude::*;
 pub struct Csr {
     pub n: usize,
     pub row_ptr: Vec<usize>,
-    pub col: Vec<usize>,
+    pub col: Vec<u32>,
     pub val: Vec<f64>,
 }
 
 impl Csr {
     pub fn get(&self, i: usize, j: usize) -> f64 {
         let cols = &self.col[self.row_ptr[i]..self.row_ptr[i + 1]];
-        cols.binary_search(&j)
+        cols.binary_search(&(j as u32))
             .map(|k| self.val[self.row_ptr[i] + k])
             .unwrap_or(0.0)
     }
@@ -36,12 +36,12 @@ impl Csr {
 
     /// y = A x, rows in parallel (each row summed in a fixed order).
     pub fn matvec(&self, x: &[f64], y: &mut [f64]) {
-        y.par_iter_mut().enumerate().for_each(|(i, yi)| {
+        y.par_iter_mut().with_min_len(DOT_CHUNK).enumerate().for_each(|(i, yi)| {
             let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
             *yi = self.col[a..b]
                 .iter()
                 .zip(&self.val[a..b])
-                .map(|(&j, &v)| v * x[j])
+                .map(|(&j, &v)| v * x[j as usize])
                 .sum();
         });
     }
@@ -52,7 +52,7 @@ impl Csr {
         let mut largest = 0.0f64;
         for i in 0..self.n {
             for k in self.row_ptr[i]..self.row_ptr[i + 1] {
-                let j = self.col[k];
+                let j = self.col[k] as usize;
                 largest = largest.max(self.val[k].abs());
                 worst = worst.max((self.val[k] - self.get(j, i)).abs());
             }
@@ -78,12 +78,12 @@ pub fn assemble(nb: &Neighbourhood, div: &[f64], dt: f64, rho: f64, force: DVec2
     let n = p.len();
     let kernel = nb.kernel;
     let coupling = |vi: f64, vj: f64, r: DVec2| -vi * vj * laplacian_weight(kernel, r.length());
-    let chunks: Vec<(Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>)> = (0..n.div_ceil(CHUNK))
+    let chunks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>, Vec<f64>)> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
             let rows = c * CHUNK..((c + 1) * CHUNK).min(n);
             let mut len = Vec::with_capacity(rows.len());
-            let mut cols = Vec::new();
+            let mut cols: Vec<u32> = Vec::new();
             let mut vals = Vec::new();
             let mut rhs = Vec::with_capacity(rows.len());
             for i in rows {
@@ -91,11 +91,11 @@ pub fn assemble(nb: &Neighbourhood, div: &[f64], dt: f64, rho: f64, force: DVec2
                 let neighbours = nb.neighbours.of(i);
                 let diag_at = neighbours.partition_point(|&j| (j as usize) < i);
                 for &j in &neighbours[..diag_at] {
-                    cols.push(j as usize);
+                    cols.push(j);
                 }
-                cols.push(i);
+                cols.push(i as u32);
                 for &j in &neighbours[diag_at..] {
-                    cols.push(j as usize);
+                    cols.push(j);
                 }
                 vals.resize(cols.len(), 0.0);
                 let row = &mut vals[start..];
@@ -123,7 +123,7 @@ pub fn assemble(nb: &Neighbourhood, div: &[f64], dt: f64, rho: f64, force: DVec2
                             // The particle's own mirror: p_i - p_g adds nothing.
                             continue;
                         }
-                        let slot = cols[start..].binary_search(&j).expect("a ghost's mother is a neighbour");
+                        let slot = cols[start..].binary_search(&(j as u32)).expect("a ghost's mother is a neighbour");
                         row[slot] -= a;
                         diag += a;
                     }
@@ -216,21 +216,55 @@ pub fn pcg(a: &Csr, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: u3
     let mut rz = dot(&r, &z);
     let mut residual = dot(&r, &r).sqrt() / b_norm;
     let mut iterations = 0;
+    // Three fused passes per iteration, each over fixed chunks whose partial sums are
+    // added in order: q = A d with d.q; the x, r, z updates with r.z and r.r; d = z + beta d.
     while residual > tolerance && iterations < max_iterations {
-        a.matvec(&d, &mut q);
-        let alpha = rz / dot(&d, &q);
-        x.par_iter_mut().zip(&d).for_each(|(x, d)| *x += alpha * d);
-        r.par_iter_mut().zip(&q).for_each(|(r, q)| *r -= alpha * q);
-        z.par_iter_mut()
-            .zip(&r)
-            .zip(&inv_diag)
-            .for_each(|((z, r), d)| *z = r * d);
-        let rz_new = dot(&r, &z);
+        let dq: f64 = q
+            .par_chunks_mut(DOT_CHUNK)
+            .enumerate()
+            .map(|(c, qc)| {
+                let base = c * DOT_CHUNK;
+                let mut sum = 0.0;
+                for (k, qi) in qc.iter_mut().enumerate() {
+                    let i = base + k;
+                    let (lo, hi) = (a.row_ptr[i], a.row_ptr[i + 1]);
+                    *qi = a.col[lo..hi].iter().zip(&a.val[lo..hi]).map(|(&j, &v)| v * d[j as usize]).sum();
+                    sum += d[i] * *qi;
+                }
+                sum
+            })
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum();
+        let alpha = rz / dq;
+        let (rz_new, rr): (f64, f64) = x
+            .par_chunks_mut(DOT_CHUNK)
+            .zip(r.par_chunks_mut(DOT_CHUNK))
+            .zip(z.par_chunks_mut(DOT_CHUNK))
+            .enumerate()
+            .map(|(c, ((xc, rc), zc))| {
+                let base = c * DOT_CHUNK;
+                let (mut rz, mut rr) = (0.0, 0.0);
+                for k in 0..xc.len() {
+                    let i = base + k;
+                    xc[k] += alpha * d[i];
+                    rc[k] -= alpha * q[i];
+                    zc[k] = rc[k] * inv_diag[i];
+                    rz += rc[k] * zc[k];
+                    rr += rc[k] * rc[k];
+                }
+                (rz, rr)
+            })
+            .collect::<Vec<(f64, f64)>>()
+            .iter()
+            .fold((0.0, 0.0), |acc, v| (acc.0 + v.0, acc.1 + v.1));
         let beta = rz_new / rz;
         rz = rz_new;
-        d.par_iter_mut().zip(&z).for_each(|(d, z)| *d = z + beta * *d);
+        d.par_chunks_mut(DOT_CHUNK)
+            .zip(z.par_chunks(DOT_CHUNK))
+            .for_each(|(dc, zc)| dc.iter_mut().zip(zc).for_each(|(d, z)| *d = z + beta * *d));
         iterations += 1;
-        residual = dot(&r, &r).sqrt() / b_norm;
+        residual = rr.sqrt() / b_norm;
     }
     remove_mean(x);
     PcgReport {
@@ -253,7 +287,7 @@ pub fn cholesky_solve(a: &Csr, b: &[f64]) -> Result<Vec<f64>, String> {
     for i in 1..a.n {
         for k in a.row_ptr[i]..a.row_ptr[i + 1] {
             if a.col[k] != 0 {
-                row_idx.push(a.col[k] - 1);
+                row_idx.push(a.col[k] as usize - 1);
                 val.push(a.val[k]);
             }
         }

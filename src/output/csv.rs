@@ -11,7 +11,7 @@ pub fn write_table(path: &Path, comment: &str, columns: &[&str], rows: &[Vec<f64
     }
     let _ = writeln!(s, "{}", columns.join(","));
     for row in rows {
-        let cells: Vec<String> = row.iter().map(|v| format!("{v:.8}")).collect();
+        let cells: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
         let _ = writeln!(s, "{}", cells.join(","));
     }
     write_atomic(path, s.as_bytes())

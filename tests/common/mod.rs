@@ -1,0 +1,53 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use tangent::Scene;
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The shipped cavity case with overrides.
+pub fn cavity(overrides: &[&str]) -> Scene {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scene::load(&repo().join("cases/cavity-re100.toml"), &o).expect("the cavity case loads")
+}
+
+/// A scene from TOML text.
+pub fn scene(text: &str) -> Scene {
+    Scene::from_source("test.toml", text, &[]).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A fresh, empty folder under the target directory.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A box with no-slip sides and an optional extra `[[walls]]` block.
+pub fn boxed(size: f64, particles: u32, extra: &str) -> String {
+    format!(
+        r#"
+name = "box"
+[fluid]
+density = 1000.0
+viscosity = 1.0e-3
+[domain]
+min = [0.0, 0.0]
+max = [{size}, {size}]
+[domain.sides]
+bottom = {{ condition = "no-slip" }}
+right = {{ condition = "no-slip" }}
+top = {{ condition = "no-slip", velocity = [1.0e-3, 0.0] }}
+left = {{ condition = "no-slip" }}
+[resolution]
+particles = {particles}
+[time]
+end = 1.0
+{extra}
+"#
+    )
+}
