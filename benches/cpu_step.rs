@@ -1,1 +1,78 @@
-fn main(){}
+//! Throughput of one CPU step of the cavity (particle-steps per second) and of its
+//! stages, at two resolutions. Run with `cargo bench --bench cpu_step`.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use std::path::Path;
+use tangent::Scene;
+use tangent::cpu::CpuSolver;
+use tangent::cpu::ppe::{assemble, pcg};
+use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
+
+fn cavity(n: u32) -> CpuSolver {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/cavity-re100.toml");
+    let scene = Scene::load(
+        &case,
+        &[
+            format!("resolution.particles={n}"),
+            "output.vtk=false".into(),
+        ],
+    )
+    .unwrap();
+    let mut solver = CpuSolver::new(scene);
+    // Past the start-up transient, so the PCG warm start is representative.
+    for _ in 0..50 {
+        solver.step().unwrap();
+    }
+    solver
+}
+
+fn step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("cavity_step");
+    group.sample_size(10);
+    for n in [41u32, 81] {
+        let mut solver = cavity(n);
+        group.throughput(Throughput::Elements(solver.particles.len() as u64));
+        group.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter(|| solver.step().unwrap())
+        });
+    }
+    group.finish();
+}
+
+fn stages(c: &mut Criterion) {
+    let solver = cavity(81);
+    let s = &solver.scene;
+    let mut group = c.benchmark_group("cavity81_stage");
+    group.sample_size(10);
+    group.bench_function("neighbours_and_ghosts", |b| {
+        b.iter(|| solver.neighbourhood().unwrap())
+    });
+    let (nl, gl) = solver.neighbourhood().unwrap();
+    let nb = Neighbourhood {
+        particles: &solver.particles,
+        neighbours: &nl,
+        ghosts: &gl,
+        kernel: &s.kernel,
+        domain: &s.domain,
+    };
+    let dt = solver.next_dt();
+    group.bench_function("viscous", |b| {
+        b.iter(|| viscous(&nb, s.nu(), s.body_force, dt))
+    });
+    let v_star = viscous(&nb, s.nu(), s.body_force, dt);
+    let div = divergence(&nb, &v_star);
+    group.bench_function("assemble", |b| {
+        b.iter(|| assemble(&nb, &div, dt, s.density, s.body_force))
+    });
+    let sys = assemble(&nb, &div, dt, s.density, s.body_force);
+    group.bench_function("pcg_warm", |b| {
+        b.iter(|| {
+            let mut p = solver.particles.pressure.clone();
+            pcg(&sys.matrix, &sys.rhs, &mut p, s.tolerance, s.max_iterations)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, step, stages);
+criterion_main!(benches);

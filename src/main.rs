@@ -10,7 +10,11 @@ use tangent::run::{RunOptions, run};
 use tangent::scene::Scene;
 
 #[derive(Parser)]
-#[command(name = "tangent", version, about = "Incompressible SPH with multiple boundary tangent walls")]
+#[command(
+    name = "tangent",
+    version,
+    about = "Incompressible SPH with multiple boundary tangent walls"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -89,7 +93,10 @@ fn real_main() -> Result<()> {
         }
         Command::Run(args) => {
             let scene = args.case.load()?;
-            let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
             let mut solver = CpuSolver::new(scene);
             let p = &solver.particles;
             if !args.quiet {
@@ -108,7 +115,12 @@ fn real_main() -> Result<()> {
                 max_steps: args.max_steps,
                 progress: !args.quiet,
             };
-            let summary = run(&mut solver, &opts).with_context(|| format!("the run stopped; the outputs so far are in {}", out.display()))?;
+            let summary = run(&mut solver, &opts).with_context(|| {
+                format!(
+                    "the run stopped; the outputs so far are in {}",
+                    out.display()
+                )
+            })?;
             println!(
                 "{}: {} after {} steps, t = {:.6e} s, {:.1} s wall, {:.3e} particle-steps/s, PCG {:.1} mean / {} max, {} wall crossings",
                 summary.case,

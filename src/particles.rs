@@ -78,7 +78,9 @@ impl Particles {
     /// The first particle (fluid or wall) with a non-finite position, velocity or pressure.
     pub fn first_non_finite(&self) -> Option<usize> {
         (0..self.len()).find(|&i| {
-            !(self.position[i].is_finite() && self.velocity[i].is_finite() && self.pressure[i].is_finite())
+            !(self.position[i].is_finite()
+                && self.velocity[i].is_finite()
+                && self.pressure[i].is_finite())
         })
     }
 }

@@ -88,20 +88,48 @@ impl Plan {
             format!("{} walls, all static in shape", scene.walls.len()),
         );
         if scene.wall_treatment == WallTreatment::Mbt && !scene.walls.is_empty() {
-            add(Stage::MbtGhosts, Cadence::EveryStep, "walls treated by MBT".into());
+            add(
+                Stage::MbtGhosts,
+                Cadence::EveryStep,
+                "walls treated by MBT".into(),
+            );
         }
         if scene.viscosity > 0.0 {
-            add(Stage::Viscous, Cadence::EveryStep, format!("viscosity {} Pa s", scene.viscosity));
+            add(
+                Stage::Viscous,
+                Cadence::EveryStep,
+                format!("viscosity {} Pa s", scene.viscosity),
+            );
         }
         if scene.body_force != glam::DVec2::ZERO {
-            add(Stage::BodyForce, Cadence::EveryStep, format!("body force {} m/s^2", scene.body_force));
+            add(
+                Stage::BodyForce,
+                Cadence::EveryStep,
+                format!("body force {} m/s^2", scene.body_force),
+            );
         }
-        add(Stage::PressureSolve, Cadence::EveryStep, "scheme = ISPH".into());
-        add(Stage::Projection, Cadence::EveryStep, "scheme = ISPH".into());
+        add(
+            Stage::PressureSolve,
+            Cadence::EveryStep,
+            "scheme = ISPH".into(),
+        );
+        add(
+            Stage::Projection,
+            Cadence::EveryStep,
+            "scheme = ISPH".into(),
+        );
         if scene.shifting > 0.0 {
-            add(Stage::Shifting, Cadence::EveryStep, format!("shifting coefficient A = {}", scene.shifting));
+            add(
+                Stage::Shifting,
+                Cadence::EveryStep,
+                format!("shifting coefficient A = {}", scene.shifting),
+            );
         }
-        add(Stage::Advection, Cadence::EveryStep, "always (with the wall-crossing guard)".into());
+        add(
+            Stage::Advection,
+            Cadence::EveryStep,
+            "always (with the wall-crossing guard)".into(),
+        );
         if scene.domain.periodic.iter().any(|p| *p) {
             let axes: Vec<&str> = ["x", "y"]
                 .iter()
@@ -109,7 +137,11 @@ impl Plan {
                 .filter(|(_, p)| *p)
                 .map(|(a, _)| *a)
                 .collect();
-            add(Stage::PeriodicWrap, Cadence::EveryStep, format!("periodic axis {}", axes.join(", ")));
+            add(
+                Stage::PeriodicWrap,
+                Cadence::EveryStep,
+                format!("periodic axis {}", axes.join(", ")),
+            );
         }
         if scene.time.fixed_dt.is_none() {
             add(Stage::TimeStep, Cadence::EveryStep, "adaptive dt".into());
@@ -129,7 +161,14 @@ impl fmt::Display for Plan {
                 Cadence::EveryStep => "every step",
                 Cadence::Once => "once",
             };
-            writeln!(f, "{:>2}. {:<15} {:<11} {}", k + 1, s.stage.name(), cadence, s.reason)?;
+            writeln!(
+                f,
+                "{:>2}. {:<15} {:<11} {}",
+                k + 1,
+                s.stage.name(),
+                cadence,
+                s.reason
+            )?;
         }
         Ok(())
     }

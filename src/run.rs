@@ -55,9 +55,9 @@ pub struct RunOptions {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    #[error("{0}")]
+    #[error(transparent)]
     Step(#[from] StepError),
-    #[error("writing output: {0}")]
+    #[error("writing output")]
     Io(#[from] std::io::Error),
 }
 
@@ -69,15 +69,16 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     std::fs::create_dir_all(out)?;
     let started = Instant::now();
     let mut frames: Vec<(f64, String)> = Vec::new();
-    let write_frame = |p: &Particles, t: f64, frames: &mut Vec<(f64, String)>| -> std::io::Result<()> {
-        if !scene.vtk {
-            return Ok(());
-        }
-        let name = format!("frame_{:05}.vtp", frames.len());
-        vtk::write_vtp(&out.join(&name), p, t)?;
-        frames.push((t, name));
-        vtk::write_pvd(&out.join(format!("{}.pvd", scene.name)), frames)
-    };
+    let write_frame =
+        |p: &Particles, t: f64, frames: &mut Vec<(f64, String)>| -> std::io::Result<()> {
+            if !scene.vtk {
+                return Ok(());
+            }
+            let name = format!("frame_{:05}.vtp", frames.len());
+            vtk::write_vtp(&out.join(&name), p, t)?;
+            frames.push((t, name));
+            vtk::write_pvd(&out.join(format!("{}.pvd", scene.name)), frames)
+        };
     write_frame(backend.particles(), 0.0, &mut frames)?;
 
     let bar = progress_bar(opts.progress);
@@ -86,7 +87,11 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         backend: backend.name(),
         reynolds: scene.reynolds(),
         spacing_m: scene.dx,
-        plan: plan.stages.iter().map(|s| s.stage.name().to_string()).collect(),
+        plan: plan
+            .stages
+            .iter()
+            .map(|s| s.stage.name().to_string())
+            .collect(),
         ..Default::default()
     };
     let mut iterations_total = 0u64;
@@ -106,6 +111,8 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     let mut status = "completed";
     let mut failure = None;
     let mut last_line = Instant::now();
+    let mut crossings_reported = 0u64;
+    let mut next_crossing_report = 0.0;
     let end = scene.time.end * (1.0 - 1e-12);
     while backend.time() < end {
         if opts.max_steps.is_some_and(|m| backend.steps() >= m) {
@@ -128,12 +135,18 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             summary.ppe_unconverged_steps += 1;
         }
         summary.wall_crossings += report.wall_crossings as u64;
-        if report.wall_crossings > 0 {
+        // The first crossing is reported at once, later ones once per output interval.
+        if report.wall_crossings > 0
+            && (crossings_reported == 0 || backend.time() >= next_crossing_report)
+        {
+            let since = summary.wall_crossings - crossings_reported;
+            crossings_reported = summary.wall_crossings;
+            next_crossing_report = backend.time() + scene.output_interval;
             bar.suspend(|| {
                 eprintln!(
-                    "warning: step {}: the wall-crossing guard put back {} particle(s)",
+                    "warning: step {}: the wall-crossing guard put back {since} particle(s) ({} in all so far)",
                     backend.steps(),
-                    report.wall_crossings
+                    summary.wall_crossings
                 )
             });
         }
@@ -146,7 +159,10 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             next_history += history_every;
             let steps = backend.steps() as f64;
             let p = backend.particles();
-            let vmax = p.velocity[..p.n_fluid].iter().map(|v| v.length()).fold(0.0, f64::max);
+            let vmax = p.velocity[..p.n_fluid]
+                .iter()
+                .map(|v| v.length())
+                .fold(0.0, f64::max);
             history.push(vec![
                 t,
                 steps,
@@ -157,25 +173,34 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             window_iterations = (0, 0);
             csv::write_table(
                 &out.join("history.csv"),
-                &format!("{}: kinetic energy (J/m) and max |v| / U over time", scene.name),
-                &["time_s", "steps", "kinetic_energy", "max_speed_over_u", "pcg_iterations_mean"],
+                &format!(
+                    "{}: kinetic energy (J/m) and max |v| / U over time",
+                    scene.name
+                ),
+                &[
+                    "time_s",
+                    "steps",
+                    "kinetic_energy",
+                    "max_speed_over_u",
+                    "pcg_iterations_mean",
+                ],
                 &history,
             )?;
         }
-        if let Some(tol) = scene.time.steady_tolerance {
-            if t >= next_check * (1.0 - 1e-9) {
-                next_check += scene.time.steady_window;
-                let e = backend.particles().kinetic_energy();
-                if let Some(prev) = last_energy {
-                    let change = (e - prev).abs() / e.max(f64::MIN_POSITIVE);
-                    summary.steady_change = Some(change);
-                    if change < tol {
-                        status = "steady";
-                        break;
-                    }
+        if let Some(tol) = scene.time.steady_tolerance
+            && t >= next_check * (1.0 - 1e-9)
+        {
+            next_check += scene.time.steady_window;
+            let e = backend.particles().kinetic_energy();
+            if let Some(prev) = last_energy {
+                let change = (e - prev).abs() / e.max(f64::MIN_POSITIVE);
+                summary.steady_change = Some(change);
+                if change < tol {
+                    status = "steady";
+                    break;
                 }
-                last_energy = Some(e);
             }
+            last_energy = Some(e);
         }
         let fraction = (t / scene.time.end).min(1.0);
         bar.set_position((fraction * 1000.0) as u64);
@@ -208,7 +233,11 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     if frames.last().is_none_or(|f| f.0 < t) {
         write_frame(&p, t, &mut frames)?;
     }
-    summary.status = if failure.is_some() { "failed".into() } else { status.into() };
+    summary.status = if failure.is_some() {
+        "failed".into()
+    } else {
+        status.into()
+    };
     summary.error = failure.as_ref().map(|e| e.to_string());
     summary.particles = p.len();
     summary.fluid_particles = p.n_fluid;
@@ -216,14 +245,24 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     summary.steps = steps;
     summary.simulated_time_s = t;
     summary.wall_time_s = wall_time;
-    summary.particle_steps_per_s = if wall_time > 0.0 { (p.len() as f64 * steps as f64) / wall_time } else { 0.0 };
-    summary.ppe_iterations_mean = if steps > 0 { iterations_total as f64 / steps as f64 } else { 0.0 };
+    summary.particle_steps_per_s = if wall_time > 0.0 {
+        (p.len() as f64 * steps as f64) / wall_time
+    } else {
+        0.0
+    };
+    summary.ppe_iterations_mean = if steps > 0 {
+        iterations_total as f64 / steps as f64
+    } else {
+        0.0
+    };
     summary.kinetic_energy_j_per_m = p.kinetic_energy();
 
     if let Some(Reference::Ghia1982 { reynolds }) = scene.reference {
         let cmp = cavity::compare(&p, &scene, Some(reynolds));
         write_cavity_outputs(out, &scene, &cmp, reynolds)?;
-        summary.errors = cmp.errors.map(|e| serde_json::to_value(e).expect("errors serialise"));
+        summary.errors = cmp
+            .errors
+            .map(|e| serde_json::to_value(e).expect("errors serialise"));
     }
     summary.write(&out.join("summary.json"))?;
     match failure {
@@ -239,30 +278,48 @@ fn write_cavity_outputs(
     reynolds: u32,
 ) -> std::io::Result<()> {
     let dense = |line: &cavity::CentreLine| -> Vec<Vec<f64>> {
-        line.coordinate.iter().zip(&line.value).map(|(c, v)| vec![*c, *v]).collect()
+        line.coordinate
+            .iter()
+            .zip(&line.value)
+            .map(|(c, v)| vec![*c, *v])
+            .collect()
     };
-    let at_ghia = |t: &[(f64, f64, f64)]| -> Vec<Vec<f64>> { t.iter().map(|r| vec![r.0, r.1, r.2]).collect() };
+    let at_ghia = |t: &[(f64, f64, f64)]| -> Vec<Vec<f64>> {
+        t.iter().map(|r| vec![r.0, r.1, r.2]).collect()
+    };
     csv::write_table(
         &out.join("u_centerline.csv"),
-        &format!("{}: u / U along x = L/2 (SPH interpolation with MBT ghosts)", scene.name),
+        &format!(
+            "{}: u / U along x = L/2 (SPH interpolation with MBT ghosts)",
+            scene.name
+        ),
         &["y_over_l", "u_over_u"],
         &dense(&cmp.u),
     )?;
     csv::write_table(
         &out.join("v_centerline.csv"),
-        &format!("{}: v / U along y = L/2 (SPH interpolation with MBT ghosts)", scene.name),
+        &format!(
+            "{}: v / U along y = L/2 (SPH interpolation with MBT ghosts)",
+            scene.name
+        ),
         &["x_over_l", "v_over_u"],
         &dense(&cmp.v),
     )?;
     csv::write_table(
         &out.join("u_centerline_ghia.csv"),
-        &format!("{}: u / U on x = L/2 at the points of Ghia et al. (1982), Re = {reynolds}", scene.name),
+        &format!(
+            "{}: u / U on x = L/2 at the points of Ghia et al. (1982), Re = {reynolds}",
+            scene.name
+        ),
         &["y_over_l", "u_ghia", "u_sph"],
         &at_ghia(&cmp.ghia_u),
     )?;
     csv::write_table(
         &out.join("v_centerline_ghia.csv"),
-        &format!("{}: v / U on y = L/2 at the points of Ghia et al. (1982), Re = {reynolds}", scene.name),
+        &format!(
+            "{}: v / U on y = L/2 at the points of Ghia et al. (1982), Re = {reynolds}",
+            scene.name
+        ),
         &["x_over_l", "v_ghia", "v_sph"],
         &at_ghia(&cmp.ghia_v),
     )?;
@@ -284,8 +341,10 @@ fn progress_bar(show: bool) -> ProgressBar {
     }
     let bar = ProgressBar::new(1000);
     bar.set_style(
-        ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% of end time  {msg}  ETA {eta}")
-            .expect("valid template"),
+        ProgressStyle::with_template(
+            "{bar:30.cyan/blue} {percent:>3}% of end time  {msg}  ETA {eta}",
+        )
+        .expect("valid template"),
     );
     bar
 }

@@ -64,10 +64,22 @@ fn lattice_sums_are_partition_of_unity_and_minus_identity() {
                 }
             }
         }
-        assert!((shepard - 1.0).abs() < 5e-3, "{kind:?}: sum V W = {shepard}");
-        assert!(grad_sum.length() * dx < 1e-12, "{kind:?}: sum V grad W = {grad_sum}");
+        assert!(
+            (shepard - 1.0).abs() < 5e-3,
+            "{kind:?}: sum V W = {shepard}"
+        );
+        assert!(
+            grad_sum.length() * dx < 1e-12,
+            "{kind:?}: sum V grad W = {grad_sum}"
+        );
         let tol = 5e-3;
-        assert!((m[0][0] + 1.0).abs() < tol && (m[1][1] + 1.0).abs() < tol, "{kind:?}: {m:?}");
-        assert!(m[0][1].abs() < 1e-12 && m[1][0].abs() < 1e-12, "{kind:?}: {m:?}");
+        assert!(
+            (m[0][0] + 1.0).abs() < tol && (m[1][1] + 1.0).abs() < tol,
+            "{kind:?}: {m:?}"
+        );
+        assert!(
+            m[0][1].abs() < 1e-12 && m[1][0].abs() < 1e-12,
+            "{kind:?}: {m:?}"
+        );
     }
 }

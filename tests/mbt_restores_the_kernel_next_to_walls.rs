@@ -22,7 +22,12 @@ fn setup(scene: Scene) -> Setup {
     let p = Particles::for_scene(&scene);
     let nl = NeighbourLists::build(&scene.domain, scene.kernel.support(), &p.position, 96).unwrap();
     let ghosts = mbt_ghosts(&p, &nl, &scene.domain, scene.kernel.support());
-    Setup { scene, p, nl, ghosts }
+    Setup {
+        scene,
+        p,
+        nl,
+        ghosts,
+    }
 }
 
 impl Setup {
@@ -32,7 +37,10 @@ impl Setup {
         let p = &self.p;
         let mut s = p.volume(i) * k.w(0.0);
         for &j in self.nl.of(i) {
-            let d = self.scene.domain.min_image(p.position[i] - p.position[j as usize]);
+            let d = self
+                .scene
+                .domain
+                .min_image(p.position[i] - p.position[j as usize]);
             s += p.volume(j as usize) * k.w(d.length());
         }
         if with_ghosts {
@@ -61,7 +69,9 @@ impl Setup {
     }
 
     fn near_wall(&self) -> Vec<usize> {
-        (0..self.p.n_fluid).filter(|&i| self.nl.of(i).iter().any(|&j| !self.p.is_fluid(j as usize))).collect()
+        (0..self.p.n_fluid)
+            .filter(|&i| self.nl.of(i).iter().any(|&j| !self.p.is_fluid(j as usize)))
+            .collect()
     }
 }
 
@@ -103,13 +113,24 @@ fn flat_wall_shepard_equals_the_interior_value() {
     let s = setup(channel());
     let interior = s.interior();
     let near = s.near_wall();
-    assert!(near.len() >= 2 * 40 * 2, "three rows per wall are near it: {}", near.len());
+    assert!(
+        near.len() >= 2 * 40 * 2,
+        "three rows per wall are near it: {}",
+        near.len()
+    );
     for i in near {
         let with = s.shepard(i, true);
-        assert!((with - interior).abs() < 1e-12, "particle {i} at {}: {with} vs {interior}", s.p.position[i]);
+        assert!(
+            (with - interior).abs() < 1e-12,
+            "particle {i} at {}: {with} vs {interior}",
+            s.p.position[i]
+        );
         let without = s.shepard(i, false);
         let first_row = s.p.position[i].y.min(0.1 - s.p.position[i].y) < 1.5 * s.scene.dx;
-        assert!(without <= interior + 1e-12 && (!first_row || without < interior - 1e-3), "{without}");
+        assert!(
+            without <= interior + 1e-12 && (!first_row || without < interior - 1e-3),
+            "{without}"
+        );
     }
 }
 
@@ -128,16 +149,30 @@ fn corner_shepard_is_close_and_symmetric() {
             let i = at(a as f64 * dx, b as f64 * dx);
             let j = at(b as f64 * dx, a as f64 * dx);
             let (with, without) = (s.shepard(i, true), s.shepard(i, false));
-            eprintln!("corner ({a},{b}): with {with:.5} without {without:.5} interior {interior:.5}");
-            assert!((with - s.shepard(j, true)).abs() < 1e-12, "mirror symmetry about the bisector");
-            assert!((with - interior).abs() <= (without - interior).abs() + 1e-12, "ghosts help at ({a}, {b})");
+            eprintln!(
+                "corner ({a},{b}): with {with:.5} without {without:.5} interior {interior:.5}"
+            );
+            assert!(
+                (with - s.shepard(j, true)).abs() < 1e-12,
+                "mirror symmetry about the bisector"
+            );
+            assert!(
+                (with - interior).abs() <= (without - interior).abs() + 1e-12,
+                "ghosts help at ({a}, {b})"
+            );
             assert!((with - interior).abs() < 0.01, "({a}, {b}): {with}");
             if (a, b) == (1, 1) {
-                assert!(with > without + 1e-3, "the corner particle gains from its ghosts");
+                assert!(
+                    with > without + 1e-3,
+                    "the corner particle gains from its ghosts"
+                );
             }
             for g in s.ghosts.of(i) {
                 let x = s.p.position[i] - g.offset;
-                assert!(x.x < 0.5 * dx || x.y < 0.5 * dx, "ghost at {x} lies outside the fluid");
+                assert!(
+                    x.x < 0.5 * dx || x.y < 0.5 * dx,
+                    "ghost at {x} lies outside the fluid"
+                );
             }
         }
     }
@@ -183,7 +218,15 @@ fn ring_layout(radius: f64, dx: f64, rings: usize) -> (Setup, Vec<usize>) {
     };
     let nl = NeighbourLists::build(&scene.domain, scene.kernel.support(), &p.position, 96).unwrap();
     let ghosts = mbt_ghosts(&p, &nl, &scene.domain, scene.kernel.support());
-    (Setup { scene, p, nl, ghosts }, ring_of)
+    (
+        Setup {
+            scene,
+            p,
+            nl,
+            ghosts,
+        },
+        ring_of,
+    )
 }
 
 #[test]
@@ -193,7 +236,10 @@ fn circle_shepard_is_close_to_the_interior_value() {
     let (s, ring_of) = ring_layout(radius, dx, 8);
     let c = DVec2::splat(0.05);
     // Rings 6 to 8 see no wall: their sum is the interior value of this layout.
-    let far: Vec<f64> = (0..s.p.n_fluid).filter(|&i| ring_of[i] == 6).map(|i| s.shepard(i, false)).collect();
+    let far: Vec<f64> = (0..s.p.n_fluid)
+        .filter(|&i| ring_of[i] == 6)
+        .map(|i| s.shepard(i, false))
+        .collect();
     let interior = far.iter().sum::<f64>() / far.len() as f64;
     let mut worst_with = 0.0f64;
     let mut worst_without = 0.0f64;
@@ -202,10 +248,15 @@ fn circle_shepard_is_close_to_the_interior_value() {
         worst_without = worst_without.max((s.shepard(i, false) - interior).abs());
         for g in s.ghosts.of(i) {
             let x = s.p.position[i] - g.offset;
-            assert!((x - c).length() < radius, "ghost at {x} is not inside the cylinder");
+            assert!(
+                (x - c).length() < radius,
+                "ghost at {x} is not inside the cylinder"
+            );
         }
     }
-    eprintln!("circle: interior {interior:.4}, worst |C - C_interior| with ghosts {worst_with:.4}, without {worst_without:.4}");
+    eprintln!(
+        "circle: interior {interior:.4}, worst |C - C_interior| with ghosts {worst_with:.4}, without {worst_without:.4}"
+    );
     // Mirrored about a convex wall, the images of a ring at R + k dx are denser than a
     // lattice would be at R - k dx, so MBT over-fills slightly (2.5 % measured at
     // R = 12 dx); the truncation it replaces is 0.5 %, since the quintic weight beyond 2h is
@@ -227,9 +278,14 @@ fn assert_symmetric_couplings(s: &Setup) {
     }
     assert!(!map.is_empty());
     for (&(i, j), &(n, w)) in &map {
-        let &(m, v) = map.get(&(j, i)).unwrap_or_else(|| panic!("{i} sees ghosts of {j} but not the reverse"));
+        let &(m, v) = map
+            .get(&(j, i))
+            .unwrap_or_else(|| panic!("{i} sees ghosts of {j} but not the reverse"));
         assert_eq!(n, m, "n_ij != n_ji for ({i}, {j})");
-        assert!((w - v).abs() <= 1e-12 * w.abs().max(v.abs()), "({i}, {j}): {w} vs {v}");
+        assert!(
+            (w - v).abs() <= 1e-12 * w.abs().max(v.abs()),
+            "({i}, {j}): {w} vs {v}"
+        );
     }
 }
 

@@ -9,7 +9,9 @@ use tangent::sph::mbt::within;
 fn points(n: usize, domain: &Domain, seed: u64) -> Vec<DVec2> {
     let mut s = seed;
     let mut rand = || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     (0..n)
@@ -26,7 +28,11 @@ fn cell_lists_equal_brute_force() {
             periodic,
         };
         let radius = 0.061;
-        let p = points(1500, &domain, 7 + periodic[0] as u64 * 2 + periodic[1] as u64);
+        let p = points(
+            1500,
+            &domain,
+            7 + periodic[0] as u64 * 2 + periodic[1] as u64,
+        );
         let nl = NeighbourLists::build(&domain, radius, &p, 128).expect("capacity");
         for i in 0..p.len() {
             let brute: Vec<u32> = (0..p.len())

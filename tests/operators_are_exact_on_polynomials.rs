@@ -23,7 +23,11 @@ fn lattice(k: &Kernel, dx: f64) -> Vec<(DVec2, f64, DVec2)> {
 }
 
 fn h_over_dx(kind: KernelKind) -> f64 {
-    if kind == KernelKind::QuinticSpline { 1.0 } else { 1.3 }
+    if kind == KernelKind::QuinticSpline {
+        1.0
+    } else {
+        1.3
+    }
 }
 
 #[test]
@@ -34,11 +38,19 @@ fn gradient_and_divergence_of_linear_fields() {
         let nb = lattice(&k, dx);
         let g = DVec2::new(1.5, -0.7);
         let f = |x: DVec2| 3.0 + g.dot(x);
-        let grad = operators::gradient(&k, f(DVec2::ZERO), nb.iter().map(|(r, v, x)| (*r, *v, f(*x))));
+        let grad = operators::gradient(
+            &k,
+            f(DVec2::ZERO),
+            nb.iter().map(|(r, v, x)| (*r, *v, f(*x))),
+        );
         assert!((grad - g).length() < 5e-3 * g.length(), "{kind:?}: {grad}");
         let a = DMat2::from_cols(DVec2::new(0.3, 1.1), DVec2::new(-0.4, 0.3));
         let vel = |x: DVec2| a * x;
-        let div = operators::divergence(&k, DVec2::ZERO, nb.iter().map(|(r, v, x)| (*r, *v, vel(*x))));
+        let div = operators::divergence(
+            &k,
+            DVec2::ZERO,
+            nb.iter().map(|(r, v, x)| (*r, *v, vel(*x))),
+        );
         assert!((div - 0.6).abs() < 5e-3, "{kind:?}: div = {div}");
     }
 }
@@ -57,7 +69,10 @@ fn laplacian_and_second_derivative_of_quadratics() {
         let hess = operators::second_derivative(&k, 0.0, samples());
         let want = DMat2::from_cols(DVec2::new(4.0, 1.0), DVec2::new(1.0, -2.0));
         for c in 0..2 {
-            assert!((hess.col(c) - want.col(c)).length() < 0.05, "{kind:?}: {hess}");
+            assert!(
+                (hess.col(c) - want.col(c)).length() < 0.05,
+                "{kind:?}: {hess}"
+            );
         }
     }
 }
@@ -68,7 +83,9 @@ fn trace_of_second_derivative_is_the_laplacian() {
     let k = Kernel::new(KernelKind::QuinticSpline, 0.1);
     let mut seed = 12345u64;
     let mut rand = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     let nb: Vec<(DVec2, f64, f64)> = (0..60)
@@ -86,5 +103,8 @@ fn trace_of_second_derivative_is_the_laplacian() {
         })
         .sum();
     let trace = hess.col(0).x + hess.col(1).y;
-    assert!((trace - eq8).abs() <= 1e-12 * eq8.abs().max(1.0), "{trace} vs {eq8}");
+    assert!(
+        (trace - eq8).abs() <= 1e-12 * eq8.abs().max(1.0),
+        "{trace} vs {eq8}"
+    );
 }

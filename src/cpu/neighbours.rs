@@ -168,7 +168,9 @@ impl NeighbourLists {
                 let mut k = 0usize;
                 let mut found = 0usize;
                 grid.for_each_candidate(p, |j| {
-                    if j as usize != i && within(domain.min_image(p - positions[j as usize]), support) {
+                    if j as usize != i
+                        && within(domain.min_image(p - positions[j as usize]), support)
+                    {
                         if k < capacity {
                             row[k] = j;
                             k += 1;

@@ -3,9 +3,10 @@
 //! exact reference.
 //!
 //! Unknowns are the pressures of all particles. Row i is the Laplacian (Eq. 8) multiplied
-//! by -V_i, so that each coupling is a_ij = V_i V_j k(r_ij) with k = -2 W' r / (r^2 + eta^2)
-//! > 0: the matrix is a weighted graph Laplacian, symmetric positive semi-definite, whose
-//! null space is the constants (closed or periodic domains have no Dirichlet condition).
+//! by -V_i, so that each coupling is a_ij = V_i V_j k(r_ij) with the positive weight
+//! k = -2 W' r / (r^2 + eta^2): the matrix is a weighted graph Laplacian, symmetric
+//! positive semi-definite, whose null space is the constants (closed or periodic domains
+//! have no Dirichlet condition).
 //! A ghost of mother j couples i to j itself, so the sparsity is the neighbour lists'.
 
 use crate::cpu::stages::Neighbourhood;
@@ -36,14 +37,17 @@ impl Csr {
 
     /// y = A x, rows in parallel (each row summed in a fixed order).
     pub fn matvec(&self, x: &[f64], y: &mut [f64]) {
-        y.par_iter_mut().with_min_len(DOT_CHUNK).enumerate().for_each(|(i, yi)| {
-            let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-            *yi = self.col[a..b]
-                .iter()
-                .zip(&self.val[a..b])
-                .map(|(&j, &v)| v * x[j as usize])
-                .sum();
-        });
+        y.par_iter_mut()
+            .with_min_len(DOT_CHUNK)
+            .enumerate()
+            .for_each(|(i, yi)| {
+                let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+                *yi = self.col[a..b]
+                    .iter()
+                    .zip(&self.val[a..b])
+                    .map(|(&j, &v)| v * x[j as usize])
+                    .sum();
+            });
     }
 
     /// The largest |A_ij - A_ji| relative to the largest |A_ij|.
@@ -72,13 +76,22 @@ pub struct PressureSystem {
 /// thread count.
 const CHUNK: usize = 512;
 
+/// One chunk of assembled rows: row lengths, columns, values, right-hand sides.
+type RowChunk = (Vec<usize>, Vec<u32>, Vec<f64>, Vec<f64>);
+
 /// Assembles the PPE for divergence `div` of the predicted velocity.
-pub fn assemble(nb: &Neighbourhood, div: &[f64], dt: f64, rho: f64, force: DVec2) -> PressureSystem {
+pub fn assemble(
+    nb: &Neighbourhood,
+    div: &[f64],
+    dt: f64,
+    rho: f64,
+    force: DVec2,
+) -> PressureSystem {
     let p = nb.particles;
     let n = p.len();
     let kernel = nb.kernel;
     let coupling = |vi: f64, vj: f64, r: DVec2| -vi * vj * laplacian_weight(kernel, r.length());
-    let chunks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>, Vec<f64>)> = (0..n.div_ceil(CHUNK))
+    let chunks: Vec<RowChunk> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
             let rows = c * CHUNK..((c + 1) * CHUNK).min(n);
@@ -123,7 +136,9 @@ pub fn assemble(nb: &Neighbourhood, div: &[f64], dt: f64, rho: f64, force: DVec2
                             // The particle's own mirror: p_i - p_g adds nothing.
                             continue;
                         }
-                        let slot = cols[start..].binary_search(&(j as u32)).expect("a ghost's mother is a neighbour");
+                        let slot = cols[start..]
+                            .binary_search(&(j as u32))
+                            .expect("a ghost's mother is a neighbour");
                         row[slot] -= a;
                         diag += a;
                     }
@@ -228,7 +243,11 @@ pub fn pcg(a: &Csr, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: u3
                 for (k, qi) in qc.iter_mut().enumerate() {
                     let i = base + k;
                     let (lo, hi) = (a.row_ptr[i], a.row_ptr[i + 1]);
-                    *qi = a.col[lo..hi].iter().zip(&a.val[lo..hi]).map(|(&j, &v)| v * d[j as usize]).sum();
+                    *qi = a.col[lo..hi]
+                        .iter()
+                        .zip(&a.val[lo..hi])
+                        .map(|(&j, &v)| v * d[j as usize])
+                        .sum();
                     sum += d[i] * *qi;
                 }
                 sum

@@ -24,9 +24,16 @@ pub struct StepReport {
 #[derive(Debug, thiserror::Error)]
 pub enum StepError {
     #[error("step {step}: neighbour search: {overflow}")]
-    NeighbourOverflow { step: u64, overflow: NeighbourOverflow },
+    NeighbourOverflow {
+        step: u64,
+        overflow: NeighbourOverflow,
+    },
     #[error("step {step}: non-finite value at particle {particle} after the {stage} stage")]
-    NonFinite { step: u64, particle: usize, stage: &'static str },
+    NonFinite {
+        step: u64,
+        particle: usize,
+        stage: &'static str,
+    },
 }
 
 pub struct CpuSolver {
@@ -55,18 +62,27 @@ impl CpuSolver {
     }
 
     fn max_speed(&self) -> f64 {
-        self.particles.velocity.iter().map(|v| v.length()).fold(0.0, f64::max)
+        self.particles
+            .velocity
+            .iter()
+            .map(|v| v.length())
+            .fold(0.0, f64::max)
     }
 
     /// The neighbour lists and ghosts of the current state (stages 1-2).
     pub fn neighbourhood(&self) -> Result<(NeighbourLists, GhostLists), StepError> {
         let p = &self.particles;
         let support = self.scene.kernel.support();
-        let nl = NeighbourLists::build(&self.scene.domain, support, &p.position, self.neighbour_capacity)
-            .map_err(|overflow| StepError::NeighbourOverflow {
-                step: self.steps + 1,
-                overflow,
-            })?;
+        let nl = NeighbourLists::build(
+            &self.scene.domain,
+            support,
+            &p.position,
+            self.neighbour_capacity,
+        )
+        .map_err(|overflow| StepError::NeighbourOverflow {
+            step: self.steps + 1,
+            overflow,
+        })?;
         let gl = if self.plan.has(Stage::MbtGhosts) {
             mbt_ghosts(p, &nl, &self.scene.domain, support)
         } else {
@@ -81,7 +97,15 @@ impl CpuSolver {
         let dt = match s.time.fixed_dt {
             Some(dt) => dt,
             None => {
-                time_step(s.time.cfl, s.kernel.h, self.max_speed(), s.nu(), s.body_force.length(), s.time.dt_max).0
+                time_step(
+                    s.time.cfl,
+                    s.kernel.h,
+                    self.max_speed(),
+                    s.nu(),
+                    s.body_force.length(),
+                    s.time.dt_max,
+                )
+                .0
             }
         };
         // Land on the end time rather than step past it.
@@ -95,8 +119,16 @@ impl CpuSolver {
         let s = &self.scene;
         let step = self.steps + 1;
         let rho = s.density;
-        let force = if self.plan.has(Stage::BodyForce) { s.body_force } else { DVec2::ZERO };
-        let nu = if self.plan.has(Stage::Viscous) { s.nu() } else { 0.0 };
+        let force = if self.plan.has(Stage::BodyForce) {
+            s.body_force
+        } else {
+            DVec2::ZERO
+        };
+        let nu = if self.plan.has(Stage::Viscous) {
+            s.nu()
+        } else {
+            0.0
+        };
         let nb = Neighbourhood {
             particles: &self.particles,
             neighbours: &nl,
@@ -105,7 +137,11 @@ impl CpuSolver {
             domain: &s.domain,
         };
         let check = |v: &[DVec2], stage: &'static str| match v.iter().position(|x| !x.is_finite()) {
-            Some(particle) => Err(StepError::NonFinite { step, particle, stage }),
+            Some(particle) => Err(StepError::NonFinite {
+                step,
+                particle,
+                stage,
+            }),
             None => Ok(()),
         };
 
@@ -114,7 +150,13 @@ impl CpuSolver {
         let div = stages::divergence(&nb, &v_star);
         let system = ppe::assemble(&nb, &div, dt, rho, force);
         let mut pressure = self.particles.pressure.clone();
-        let pcg = ppe::pcg(&system.matrix, &system.rhs, &mut pressure, s.tolerance, s.max_iterations);
+        let pcg = ppe::pcg(
+            &system.matrix,
+            &system.rhs,
+            &mut pressure,
+            s.tolerance,
+            s.max_iterations,
+        );
         if let Some(particle) = pressure.iter().position(|x| !x.is_finite()) {
             return Err(StepError::NonFinite {
                 step,

@@ -31,7 +31,11 @@ impl<'a> Neighbourhood<'a> {
         let p = self.particles;
         self.neighbours.of(i).iter().map(move |&j| {
             let j = j as usize;
-            (j, self.domain.min_image(p.position[i] - p.position[j]), p.volume(j))
+            (
+                j,
+                self.domain.min_image(p.position[i] - p.position[j]),
+                p.volume(j),
+            )
         })
     }
 
@@ -125,7 +129,12 @@ pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
 
 /// grad p at every fluid particle (Eq. 6), ghosts carrying their mother's pressure plus
 /// the hydrostatic offset.
-pub fn pressure_gradient(nb: &Neighbourhood, pressure: &[f64], rho: f64, force: DVec2) -> Vec<DVec2> {
+pub fn pressure_gradient(
+    nb: &Neighbourhood,
+    pressure: &[f64],
+    rho: f64,
+    force: DVec2,
+) -> Vec<DVec2> {
     let p = nb.particles;
     (0..p.n_fluid)
         .into_par_iter()
@@ -146,13 +155,21 @@ pub fn pressure_gradient(nb: &Neighbourhood, pressure: &[f64], rho: f64, force: 
 /// Fickian particle shifting (Lind et al. 2012): dr = -A h |v|max dt grad C with
 /// grad C = sum V_j grad W_ij over real neighbours and ghosts. The velocity is carried to
 /// the shifted position to first order, v += (grad v) dr. Returns dr per fluid particle.
-pub fn shifting(nb: &Neighbourhood, v: &mut [DVec2], coefficient: f64, max_speed: f64, dt: f64) -> Vec<DVec2> {
+pub fn shifting(
+    nb: &Neighbourhood,
+    v: &mut [DVec2],
+    coefficient: f64,
+    max_speed: f64,
+    dt: f64,
+) -> Vec<DVec2> {
     let p = nb.particles;
     let scale = -coefficient * nb.kernel.h * max_speed * dt;
     let shifted: Vec<(DVec2, DVec2)> = (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
-            let real = nb.real(i).map(|(_, r, vol)| operators::grad_w(nb.kernel, r) * vol);
+            let real = nb
+                .real(i)
+                .map(|(_, r, vol)| operators::grad_w(nb.kernel, r) * vol);
             let ghosts = nb
                 .ghosts_of(i)
                 .iter()
@@ -176,7 +193,12 @@ pub fn shifting(nb: &Neighbourhood, v: &mut [DVec2], coefficient: f64, max_speed
 /// Advection r += dt v + dr with the wall-crossing guard: a fluid particle that ends up
 /// behind the tangent of its nearest wall particle is reflected back in front of it, its
 /// normal velocity relative to the wall reversed, and counted. Returns the crossings.
-pub fn advection(nb: &Neighbourhood, v: &mut [DVec2], shift: &[DVec2], dt: f64) -> (Vec<DVec2>, Vec<usize>) {
+pub fn advection(
+    nb: &Neighbourhood,
+    v: &mut [DVec2],
+    shift: &[DVec2],
+    dt: f64,
+) -> (Vec<DVec2>, Vec<usize>) {
     let p = nb.particles;
     let moved: Vec<(DVec2, DVec2, bool)> = (0..p.n_fluid)
         .into_par_iter()
@@ -190,7 +212,11 @@ pub fn advection(nb: &Neighbourhood, v: &mut [DVec2], shift: &[DVec2], dt: f64) 
                 .map(|&w| w as usize)
                 .filter(|&w| !p.is_fluid(w))
                 .map(|w| (w, nb.domain.min_image(r - p.position[w])))
-                .min_by(|a, b| a.1.length_squared().total_cmp(&b.1.length_squared()).then(a.0.cmp(&b.0)));
+                .min_by(|a, b| {
+                    a.1.length_squared()
+                        .total_cmp(&b.1.length_squared())
+                        .then(a.0.cmp(&b.0))
+                });
             let mut crossed = false;
             if let Some((w, d)) = nearest {
                 let n = p.wall_normal[w - p.n_fluid];

@@ -4,7 +4,12 @@ use super::write_atomic;
 use std::fmt::Write as _;
 use std::path::Path;
 
-pub fn write_table(path: &Path, comment: &str, columns: &[&str], rows: &[Vec<f64>]) -> std::io::Result<()> {
+pub fn write_table(
+    path: &Path,
+    comment: &str,
+    columns: &[&str],
+    rows: &[Vec<f64>],
+) -> std::io::Result<()> {
     let mut s = String::new();
     for line in comment.lines() {
         let _ = writeln!(s, "# {line}");

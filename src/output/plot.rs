@@ -50,14 +50,22 @@ pub fn cavity_profiles(path: &Path, title: &str, cmp: &CavityComparison) -> std:
                 .map_err(to_io)?;
             chart
                 .draw_series(LineSeries::new(
-                    cmp.u.coordinate.iter().zip(&cmp.u.value).map(|(y, u)| (*u, *y)),
+                    cmp.u
+                        .coordinate
+                        .iter()
+                        .zip(&cmp.u.value)
+                        .map(|(y, u)| (*u, *y)),
                     line_style,
                 ))
                 .map_err(to_io)?
                 .label("SPH (MBT)")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
             chart
-                .draw_series(cmp.ghia_u.iter().map(|(y, u, _)| Circle::new((*u, *y), 4, RED.filled())))
+                .draw_series(
+                    cmp.ghia_u
+                        .iter()
+                        .map(|(y, u, _)| Circle::new((*u, *y), 4, RED.filled())),
+                )
                 .map_err(to_io)?
                 .label("Ghia et al. 1982")
                 .legend(|(x, y)| Circle::new((x + 10, y), 4, RED.filled()));
@@ -87,12 +95,20 @@ pub fn cavity_profiles(path: &Path, title: &str, cmp: &CavityComparison) -> std:
                 .map_err(to_io)?;
             chart
                 .draw_series(LineSeries::new(
-                    cmp.v.coordinate.iter().zip(&cmp.v.value).map(|(x, v)| (*x, *v)),
+                    cmp.v
+                        .coordinate
+                        .iter()
+                        .zip(&cmp.v.value)
+                        .map(|(x, v)| (*x, *v)),
                     line_style,
                 ))
                 .map_err(to_io)?;
             chart
-                .draw_series(cmp.ghia_v.iter().map(|(x, v, _)| Circle::new((*x, *v), 4, RED.filled())))
+                .draw_series(
+                    cmp.ghia_v
+                        .iter()
+                        .map(|(x, v, _)| Circle::new((*x, *v), 4, RED.filled())),
+                )
                 .map_err(to_io)?;
         }
         root.present().map_err(to_io)?;

@@ -51,9 +51,14 @@ pub fn write_vtp(path: &Path, p: &Particles, time: f64) -> std::io::Result<()> {
 
 /// Writes the .pvd collection of `(time, file name)` entries (names relative to it).
 pub fn write_pvd(path: &Path, frames: &[(f64, String)]) -> std::io::Result<()> {
-    let mut s = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n");
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n",
+    );
     for (t, f) in frames {
-        let _ = writeln!(s, "<DataSet timestep=\"{t:.9e}\" group=\"\" part=\"0\" file=\"{f}\"/>");
+        let _ = writeln!(
+            s,
+            "<DataSet timestep=\"{t:.9e}\" group=\"\" part=\"0\" file=\"{f}\"/>"
+        );
     }
     s.push_str("</Collection>\n</VTKFile>\n");
     write_atomic(path, s.as_bytes())

@@ -37,7 +37,8 @@ pub fn line_of(source: &str, key: &str) -> Option<usize> {
     let mut best: Option<(usize, usize)> = None;
     for (n, raw) in source.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
-        let header = if let Some(name) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
+        let header = if let Some(name) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]"))
+        {
             let name = name.trim().to_string();
             let k = array_counts.entry(name.clone()).or_insert(0);
             let p = format!("{name}[{k}]");
@@ -65,10 +66,10 @@ pub fn line_of(source: &str, key: &str) -> Option<usize> {
             if full == key {
                 return Some(n + 1);
             }
-            if let Some(rest) = key.strip_prefix(&format!("{full}.")) {
-                if rhs.contains(rest.rsplit('.').next().unwrap_or(rest)) {
-                    return Some(n + 1);
-                }
+            if let Some(rest) = key.strip_prefix(&format!("{full}."))
+                && rhs.contains(rest.rsplit('.').next().unwrap_or(rest))
+            {
+                return Some(n + 1);
             }
         }
     }

@@ -10,7 +10,11 @@ use glam::DVec2;
 pub enum Shape {
     /// Fluid on the left of `from -> to`. `closed_end`: whether the `to` end gets a particle
     /// (not where a periodic axis brings it back onto `from`).
-    Segment { from: DVec2, to: DVec2, closed_end: bool },
+    Segment {
+        from: DVec2,
+        to: DVec2,
+        closed_end: bool,
+    },
     /// Closed polygon. `solid`: the interior is an obstacle (normals point out of it);
     /// otherwise it is a container (normals point in).
     Polygon { points: Vec<DVec2>, solid: bool },
@@ -169,7 +173,8 @@ pub fn is_fluid(p: DVec2, walls: &[Wall], dx: f64) -> bool {
         Shape::Segment { from, to, .. } => segment_distance(p, *from, *to) >= clearance,
         Shape::Polygon { points, solid } => {
             let n = points.len();
-            let near = (0..n).any(|i| segment_distance(p, points[i], points[(i + 1) % n]) < clearance);
+            let near =
+                (0..n).any(|i| segment_distance(p, points[i], points[(i + 1) % n]) < clearance);
             !near && inside_polygon(p, points) != *solid
         }
         Shape::Circle { center, radius } => (p - *center).length() >= radius + clearance,
@@ -230,7 +235,11 @@ mod tests {
         assert_eq!(w.len(), 40);
         let k = w.position.iter().position(|p| p.length() < 1e-12).unwrap();
         assert!((w.normal[k] - DVec2::ONE.normalize()).length() < 1e-12);
-        let top = w.position.iter().position(|p| (*p - DVec2::ONE).length() < 1e-12).unwrap();
+        let top = w
+            .position
+            .iter()
+            .position(|p| (*p - DVec2::ONE).length() < 1e-12)
+            .unwrap();
         assert!((w.velocity[top].x - 0.5).abs() < 1e-12);
         let fluid = fluid_lattice(&d, &walls, 0.1);
         assert_eq!(fluid.len(), 81);
@@ -249,9 +258,18 @@ mod tests {
             label: "c".into(),
         });
         let fluid = fluid_lattice(&d, &walls, 0.05);
-        assert!(fluid.iter().all(|p| (*p - DVec2::splat(0.5)).length() >= 0.225 - 1e-9));
+        assert!(
+            fluid
+                .iter()
+                .all(|p| (*p - DVec2::splat(0.5)).length() >= 0.225 - 1e-9)
+        );
         let w = wall_particles(&walls[4..], 0.05, &d);
         assert_eq!(w.len(), 25);
-        assert!(w.position.iter().zip(&w.normal).all(|(p, n)| (*p - DVec2::splat(0.5)).normalize().dot(*n) > 0.999));
+        assert!(
+            w.position
+                .iter()
+                .zip(&w.normal)
+                .all(|(p, n)| (*p - DVec2::splat(0.5)).normalize().dot(*n) > 0.999)
+        );
     }
 }

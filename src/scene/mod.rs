@@ -88,9 +88,12 @@ impl Scene {
     /// As [`Scene::load`], from the text of a case file; `file` names it in errors.
     pub fn from_source(file: &str, source: &str, overrides: &[String]) -> Result<Scene, CaseError> {
         let parse_error = |e: toml::de::Error, line_source: &str| {
-            let line = e
-                .span()
-                .map(|s| line_source[..s.start.min(line_source.len())].matches('\n').count() + 1);
+            let line = e.span().map(|s| {
+                line_source[..s.start.min(line_source.len())]
+                    .matches('\n')
+                    .count()
+                    + 1
+            });
             CaseError {
                 file: file.to_string(),
                 line,
@@ -102,7 +105,8 @@ impl Scene {
         let case = if overrides.is_empty() {
             case
         } else {
-            let mut table: toml::Table = toml::from_str(source).map_err(|e| parse_error(e, source))?;
+            let mut table: toml::Table =
+                toml::from_str(source).map_err(|e| parse_error(e, source))?;
             for o in overrides {
                 apply_override(&mut table, o).map_err(|message| CaseError {
                     file: file.to_string(),
@@ -141,7 +145,10 @@ impl Scene {
             if v.iter().all(|x| x.is_finite()) {
                 Ok(DVec2::from(v))
             } else {
-                Err(err(key, format!("expected two finite numbers, found {v:?}")))
+                Err(err(
+                    key,
+                    format!("expected two finite numbers, found {v:?}"),
+                ))
             }
         };
         let density = positive("fluid.density", case.fluid.density)?;
@@ -176,7 +183,9 @@ impl Scene {
             if (ca == SideCondition::Periodic) != (cb == SideCondition::Periodic) {
                 return Err(err(
                     &format!("domain.sides.{b}.condition"),
-                    format!("a periodic {axis} axis needs both {a} and {b} periodic, found {a} {ca:?} and {b} {cb:?}; the fluid would not be enclosed"),
+                    format!(
+                        "a periodic {axis} axis needs both {a} and {b} periodic, found {a} {ca:?} and {b} {cb:?}; the fluid would not be enclosed"
+                    ),
                 ));
             }
         }
@@ -203,7 +212,10 @@ impl Scene {
             }
             (Some(n), None) => {
                 if n < 2 {
-                    return Err(err("resolution.particles", format!("expected at least 2, found {n}")));
+                    return Err(err(
+                        "resolution.particles",
+                        format!("expected at least 2, found {n}"),
+                    ));
                 }
                 shorter / (n - 1) as f64
             }
@@ -227,13 +239,19 @@ impl Scene {
 
         let h_over_dx = positive("sph.h_over_dx", case.sph.h_over_dx)?;
         if !(0.5..=3.0).contains(&h_over_dx) {
-            return Err(err("sph.h_over_dx", format!("expected a value in [0.5, 3], found {h_over_dx}")));
+            return Err(err(
+                "sph.h_over_dx",
+                format!("expected a value in [0.5, 3], found {h_over_dx}"),
+            ));
         }
         let kernel = Kernel::new(case.sph.kernel, h_over_dx * dx);
         if !(case.sph.shifting.is_finite() && case.sph.shifting >= 0.0) {
             return Err(err(
                 "sph.shifting",
-                format!("expected a non-negative shifting coefficient (0 turns it off), found {}", case.sph.shifting),
+                format!(
+                    "expected a non-negative shifting coefficient (0 turns it off), found {}",
+                    case.sph.shifting
+                ),
             ));
         }
         let needed = 2.0 * kernel.support() + 2.0 * dx;
@@ -273,7 +291,12 @@ impl Scene {
             let (from, to) = (corners[k], corners[(k + 1) % 4]);
             let along = (to - from).normalize();
             if velocity.dot(along.perp()).abs() > 1e-12 * velocity.length().max(1e-300) {
-                return Err(err(&key, format!("expected a velocity along the side (a side cannot move through the fluid), found {velocity}")));
+                return Err(err(
+                    &key,
+                    format!(
+                        "expected a velocity along the side (a side cannot move through the fluid), found {velocity}"
+                    ),
+                ));
             }
             let axis_periodic = domain.periodic[if k % 2 == 0 { 0 } else { 1 }];
             walls.push(Wall {
@@ -289,10 +312,18 @@ impl Scene {
         }
         for (k, w) in case.walls.iter().enumerate() {
             let key = |field: &str| format!("walls[{k}].{field}");
-            let need = |field: &str| err(&key(field), format!("required for shape = \"{}\"", shape_name(w.shape)));
+            let need = |field: &str| {
+                err(
+                    &key(field),
+                    format!("required for shape = \"{}\"", shape_name(w.shape)),
+                )
+            };
             let unused = |field: &str, present: bool| {
                 if present {
-                    Err(err(&key(field), format!("not a key of shape = \"{}\"", shape_name(w.shape))))
+                    Err(err(
+                        &key(field),
+                        format!("not a key of shape = \"{}\"", shape_name(w.shape)),
+                    ))
                 } else {
                     Ok(())
                 }
@@ -307,7 +338,10 @@ impl Scene {
                     let from = finite2(&key("from"), w.from.ok_or_else(|| need("from"))?)?;
                     let to = finite2(&key("to"), w.to.ok_or_else(|| need("to"))?)?;
                     if (to - from).length() < dx {
-                        return Err(err(&key("to"), format!("expected a segment at least one spacing ({dx} m) long")));
+                        return Err(err(
+                            &key("to"),
+                            format!("expected a segment at least one spacing ({dx} m) long"),
+                        ));
                     }
                     Shape::Segment {
                         from,
@@ -322,7 +356,10 @@ impl Scene {
                     unused("radius", w.radius.is_some())?;
                     let raw = w.points.as_ref().ok_or_else(|| need("points"))?;
                     if raw.len() < 3 {
-                        return Err(err(&key("points"), format!("expected at least 3 points, found {}", raw.len())));
+                        return Err(err(
+                            &key("points"),
+                            format!("expected at least 3 points, found {}", raw.len()),
+                        ));
                     }
                     let points = raw
                         .iter()
@@ -341,10 +378,19 @@ impl Scene {
                     let center = finite2(&key("center"), w.center.ok_or_else(|| need("center"))?)?;
                     let radius = positive(&key("radius"), w.radius.ok_or_else(|| need("radius"))?)?;
                     if std::f64::consts::TAU * radius < 8.0 * dx {
-                        return Err(err(&key("radius"), format!("too small for the resolution: a circle needs a circumference of at least 8 spacings ({} m)", 8.0 * dx)));
+                        return Err(err(
+                            &key("radius"),
+                            format!(
+                                "too small for the resolution: a circle needs a circumference of at least 8 spacings ({} m)",
+                                8.0 * dx
+                            ),
+                        ));
                     }
                     if w.condition == WallCondition::NoSlip && velocity != DVec2::ZERO {
-                        return Err(err(&key("velocity"), "a circle does not move in this version: expected [0, 0]".into()));
+                        return Err(err(
+                            &key("velocity"),
+                            "a circle does not move in this version: expected [0, 0]".into(),
+                        ));
                     }
                     Shape::Circle { center, radius }
                 }
@@ -357,11 +403,15 @@ impl Scene {
                 Shape::Segment { from, to, .. } => inside(*from) && inside(*to),
                 Shape::Polygon { points, .. } => points.iter().all(|p| inside(*p)),
                 Shape::Circle { center, radius } => {
-                    inside(*center - DVec2::splat(*radius)) && inside(*center + DVec2::splat(*radius))
+                    inside(*center - DVec2::splat(*radius))
+                        && inside(*center + DVec2::splat(*radius))
                 }
             };
             if !fits {
-                return Err(err(&key("shape"), format!("the wall leaves the domain [{min}, {max}]")));
+                return Err(err(
+                    &key("shape"),
+                    format!("the wall leaves the domain [{min}, {max}]"),
+                ));
             }
             walls.push(Wall {
                 shape,
@@ -375,7 +425,10 @@ impl Scene {
         let end = positive("time.end", t.end)?;
         let cfl = positive("time.cfl", t.cfl)?;
         if cfl > 1.0 {
-            return Err(err("time.cfl", format!("expected a CFL factor in (0, 1], found {cfl}")));
+            return Err(err(
+                "time.cfl",
+                format!("expected a CFL factor in (0, 1], found {cfl}"),
+            ));
         }
         if let Some(tol) = t.steady_tolerance {
             positive("time.steady_tolerance", tol)?;
@@ -389,7 +442,10 @@ impl Scene {
         }
         let tolerance = positive("solver.tolerance", case.solver.tolerance)?;
         if tolerance >= 1.0 {
-            return Err(err("solver.tolerance", format!("expected a relative residual below 1, found {tolerance}")));
+            return Err(err(
+                "solver.tolerance",
+                format!("expected a relative residual below 1, found {tolerance}"),
+            ));
         }
         if case.solver.max_iterations == 0 {
             return Err(err("solver.max_iterations", "expected at least 1".into()));
@@ -398,7 +454,10 @@ impl Scene {
             Some(v) => positive("scales.length", v)?,
             None => shorter,
         };
-        let fastest_wall = walls.iter().map(|w| w.velocity.length()).fold(0.0, f64::max);
+        let fastest_wall = walls
+            .iter()
+            .map(|w| w.velocity.length())
+            .fold(0.0, f64::max);
         let speed_scale = match case.scales.speed {
             Some(v) => positive("scales.speed", v)?,
             None if fastest_wall > 0.0 => fastest_wall,
@@ -464,7 +523,10 @@ impl Scene {
             case,
         };
         if geometry::fluid_lattice(&scene.domain, &scene.walls, dx).is_empty() {
-            return Err(err("domain", "no fluid particle fits inside the walls".into()));
+            return Err(err(
+                "domain",
+                "no fluid particle fits inside the walls".into(),
+            ));
         }
         Ok(scene)
     }
@@ -504,13 +566,21 @@ pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), S
         .or_insert_with(|| toml::Value::Table(Default::default()));
     for part in &path[1..] {
         node = match node {
+            toml::Value::Table(t) if t.is_empty() && part.parse::<usize>().is_ok() => {
+                return Err(format!(
+                    "index {part} into an array that the case does not have"
+                ));
+            }
             toml::Value::Table(t) => t
                 .entry(part.clone())
                 .or_insert_with(|| toml::Value::Table(Default::default())),
             toml::Value::Array(a) => {
-                let i: usize = part.parse().map_err(|_| format!("`{part}` is not an array index"))?;
+                let i: usize = part
+                    .parse()
+                    .map_err(|_| format!("`{part}` is not an array index"))?;
                 let len = a.len();
-                a.get_mut(i).ok_or_else(|| format!("index {i} is past the end of an array of {len}"))?
+                a.get_mut(i)
+                    .ok_or_else(|| format!("index {i} is past the end of an array of {len}"))?
             }
             _ => return Err(format!("`{part}` is below a value that is not a table")),
         };

@@ -141,7 +141,10 @@ mod tests {
                 let r = i as f64 * k.support() / 61.0;
                 let e = 1e-6;
                 let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
-                assert!((fd - k.dw(r)).abs() < 1e-6 * k.w(0.0).abs(), "{kind:?} r={r}");
+                assert!(
+                    (fd - k.dw(r)).abs() < 1e-6 * k.w(0.0).abs(),
+                    "{kind:?} r={r}"
+                );
             }
         }
     }

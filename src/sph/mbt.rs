@@ -65,7 +65,12 @@ pub struct NearWall {
 /// `fluids` are the fluid particles near the receiver (a fluid receiver lists itself with
 /// d = 0: its own mirror images are ghosts too), `walls` the wall particles near it. The
 /// receiver sits at the origin of both lists.
-pub fn ghosts_for_receiver(support: f64, fluids: &[Near], walls: &[NearWall], out: &mut Vec<Ghost>) {
+pub fn ghosts_for_receiver(
+    support: f64,
+    fluids: &[Near],
+    walls: &[NearWall],
+    out: &mut Vec<Ghost>,
+) {
     for j in fluids.iter().filter(|j| within(j.d, support)) {
         let first = out.len();
         for b in walls.iter().filter(|b| within(b.d, support)) {

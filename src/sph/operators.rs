@@ -28,7 +28,11 @@ pub fn laplacian_weight(kernel: &Kernel, r: f64) -> f64 {
 }
 
 /// Eq. 6: <grad f>_i = sum_j V_j (f_j - f_i) grad_i W_ij.
-pub fn gradient(kernel: &Kernel, fi: f64, samples: impl Iterator<Item = (DVec2, f64, f64)>) -> DVec2 {
+pub fn gradient(
+    kernel: &Kernel,
+    fi: f64,
+    samples: impl Iterator<Item = (DVec2, f64, f64)>,
+) -> DVec2 {
     samples.fold(DVec2::ZERO, |acc, (rij, vj, fj)| {
         acc + grad_w(kernel, rij) * (vj * (fj - fi))
     })
@@ -49,14 +53,22 @@ pub fn vector_gradient(
 }
 
 /// <div v>_i = sum_j V_j (v_j - v_i) . grad_i W_ij.
-pub fn divergence(kernel: &Kernel, vi: DVec2, samples: impl Iterator<Item = (DVec2, f64, DVec2)>) -> f64 {
+pub fn divergence(
+    kernel: &Kernel,
+    vi: DVec2,
+    samples: impl Iterator<Item = (DVec2, f64, DVec2)>,
+) -> f64 {
     samples.fold(0.0, |acc, (rij, vj, fj)| {
         acc + vj * (fj - vi).dot(grad_w(kernel, rij))
     })
 }
 
 /// Eq. 8: <lap f>_i = 2 sum_j V_j (f_i - f_j) W'(r_ij) / r_ij, softened by eta.
-pub fn laplacian(kernel: &Kernel, fi: f64, samples: impl Iterator<Item = (DVec2, f64, f64)>) -> f64 {
+pub fn laplacian(
+    kernel: &Kernel,
+    fi: f64,
+    samples: impl Iterator<Item = (DVec2, f64, f64)>,
+) -> f64 {
     samples.fold(0.0, |acc, (rij, vj, fj)| {
         acc + vj * (fi - fj) * laplacian_weight(kernel, rij.length())
     })

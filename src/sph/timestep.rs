@@ -11,7 +11,14 @@ pub enum DtLimit {
 }
 
 /// dt = min(cfl h / max|v|, 0.125 h^2 / nu, 0.25 sqrt(h / |F|), dt_max).
-pub fn time_step(cfl: f64, h: f64, max_speed: f64, nu: f64, max_force: f64, dt_max: f64) -> (f64, DtLimit) {
+pub fn time_step(
+    cfl: f64,
+    h: f64,
+    max_speed: f64,
+    nu: f64,
+    max_force: f64,
+    dt_max: f64,
+) -> (f64, DtLimit) {
     let mut dt = dt_max;
     let mut limit = DtLimit::Max;
     let mut take = |candidate: f64, which: DtLimit| {
@@ -44,6 +51,9 @@ mod tests {
         let (dt, l) = time_step(0.25, 1e-3, 1.0, 1e-9, 0.0, 10.0);
         assert_eq!(l, DtLimit::Advection);
         assert!((dt - 2.5e-4).abs() < 1e-15);
-        assert_eq!(time_step(0.25, 1.0, 0.0, 0.0, 0.0, 0.5), (0.5, DtLimit::Max));
+        assert_eq!(
+            time_step(0.25, 1.0, 0.0, 0.0, 0.0, 0.5),
+            (0.5, DtLimit::Max)
+        );
     }
 }

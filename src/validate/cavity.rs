@@ -72,7 +72,11 @@ pub fn compare(particles: &Particles, scene: &Scene, reynolds: Option<u32>) -> C
     let at_points = |profile: Profile, table: Vec<(f64, f64)>| -> Vec<(f64, f64, f64)> {
         let coords: Vec<f64> = table.iter().map(|r| r.0).collect();
         let sampled = line(particles, scene, profile, &coords);
-        table.iter().zip(sampled).map(|(r, s)| (r.0, r.1, s)).collect()
+        table
+            .iter()
+            .zip(sampled)
+            .map(|(r, s)| (r.0, r.1, s))
+            .collect()
     };
     let (ghia_u, ghia_v) = reynolds
         .and_then(|re| Some((ghia::table(re, Profile::U)?, ghia::table(re, Profile::V)?)))

@@ -48,7 +48,11 @@ pub fn sample_velocity(particles: &Particles, scene: &Scene, points: &[DVec2]) -
                 for g in &ghosts {
                     let (j, b) = (g.mother as usize, g.wall as usize);
                     let k = b - p.n_fluid;
-                    let vg = p.wall_condition[k].ghost_velocity(p.velocity[j], p.velocity[b], p.wall_normal[k]);
+                    let vg = p.wall_condition[k].ghost_velocity(
+                        p.velocity[j],
+                        p.velocity[b],
+                        p.wall_normal[k],
+                    );
                     let w = p.volume(j) * g.share * scene.kernel.w(g.offset.length());
                     num += w * vg;
                     den += w;

@@ -1,0 +1,159 @@
+//! A bad case file is refused with an error that names the file, the line, the key and
+//! what was expected.
+
+mod common;
+
+use tangent::scene::{CaseError, Scene};
+
+fn base() -> String {
+    std::fs::read_to_string(common::repo().join("cases/cavity-re100.toml")).unwrap()
+}
+
+fn line_containing(text: &str, needle: &str) -> usize {
+    text.lines()
+        .position(|l| l.contains(needle))
+        .expect("needle in text")
+        + 1
+}
+
+fn refuse(text: &str, overrides: &[&str]) -> CaseError {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match Scene::from_source("bad.toml", text, &o) {
+        Ok(_) => panic!("accepted a bad case"),
+        Err(e) => {
+            let shown = e.to_string();
+            assert!(shown.starts_with("bad.toml"), "{shown}");
+            e
+        }
+    }
+}
+
+#[test]
+fn the_shipped_case_is_accepted() {
+    Scene::from_source("cavity.toml", &base(), &[]).unwrap();
+}
+
+#[test]
+fn unknown_key() {
+    let text = base().replace("viscosity = 1.0e-3", "visocity = 1.0e-3");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.line, Some(line_containing(&text, "visocity")));
+    assert!(
+        e.message.contains("unknown field `visocity`") && e.message.contains("`viscosity`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn missing_key() {
+    let text = base().replace("density = 1000.0\n", "");
+    let e = refuse(&text, &[]);
+    assert!(e.message.contains("missing field `density`"), "{e}");
+    assert_eq!(e.line, Some(line_containing(&text, "[fluid]")));
+}
+
+#[test]
+fn wrong_type_and_unknown_word() {
+    let text = base().replace("density = 1000.0", "density = \"heavy\"");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.line, Some(line_containing(&text, "heavy")));
+    assert!(e.message.contains("invalid type"), "{e}");
+    let text = base().replace("\"quintic-spline\"", "\"gaussian\"");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.line, Some(line_containing(&text, "gaussian")));
+    assert!(
+        e.message.contains("quintic-spline") && e.message.contains("wendland-c2"),
+        "{e}"
+    );
+}
+
+#[test]
+fn negative_viscosity() {
+    let text = base().replace("viscosity = 1.0e-3", "viscosity = -1.0e-3");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "fluid.viscosity");
+    assert_eq!(e.line, Some(line_containing(&text, "viscosity = -")));
+    assert!(e.message.contains("non-negative"), "{e}");
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "bad.toml:{}: key `fluid.viscosity`: {}",
+            e.line.unwrap(),
+            e.message
+        )
+    );
+}
+
+#[test]
+fn non_positive_spacing_and_density() {
+    let text = base().replace("particles = 121", "spacing = 0.0");
+    let e = refuse(&text, &[]);
+    assert_eq!(
+        (e.key.as_str(), e.line),
+        (
+            "resolution.spacing",
+            Some(line_containing(&text, "spacing = 0.0"))
+        )
+    );
+    let e = refuse(&base(), &["fluid.density=-5"]);
+    assert_eq!(e.key, "fluid.density");
+    assert!(e.message.contains("positive"), "{e}");
+}
+
+#[test]
+fn fluid_not_enclosed() {
+    let text = base().replace(
+        "left = { condition = \"no-slip\" }",
+        "left = { condition = \"periodic\" }",
+    );
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "domain.sides.right.condition");
+    assert_eq!(e.line, Some(line_containing(&text, "right =")));
+    assert!(e.message.contains("not be enclosed"), "{e}");
+}
+
+#[test]
+fn resolution_too_coarse_for_the_kernel() {
+    let e = refuse(&base(), &["resolution.particles=6"]);
+    assert_eq!(e.key, "resolution");
+    assert!(
+        e.message.contains("too coarse") && e.message.contains("quintic-spline"),
+        "{e}"
+    );
+}
+
+#[test]
+fn wall_keys_are_checked_per_shape() {
+    let text = format!(
+        "{}\n[[walls]]\nshape = \"circle\"\ncondition = \"no-slip\"\ncenter = [0.05, 0.05]\n",
+        base()
+    );
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "walls[0].radius");
+    assert!(e.message.contains("required for shape = \"circle\""), "{e}");
+    assert_eq!(e.line, Some(line_containing(&text, "[[walls]]")));
+    let text = text.replace(
+        "center = [0.05, 0.05]",
+        "center = [0.05, 0.05]\nradius = 0.2",
+    );
+    let e = refuse(&text, &[]);
+    assert!(e.message.contains("leaves the domain"), "{e}");
+}
+
+#[test]
+fn overrides_name_the_key() {
+    let e = refuse(&base(), &["fluid.colour=3"]);
+    assert!(
+        e.message.contains("--set fluid.colour=3") && e.message.contains("unknown field `colour`"),
+        "{e}"
+    );
+    let e = refuse(&base(), &["walls[3].radius=1"]);
+    assert_eq!(e.key, "--set walls[3].radius=1");
+}
+
+#[test]
+fn reference_data_must_exist_for_the_reynolds_number() {
+    let e = refuse(&base(), &["fluid.viscosity=2e-3"]);
+    assert_eq!(e.key, "validation.reference");
+    assert!(e.message.contains("Re = U L / nu = 50"), "{e}");
+}

@@ -1,0 +1,129 @@
+//! `tangent run` writes ParaView files, both centre lines as CSV, the PNG plot and a
+//! summary.json with every documented key; `tangent plan` prints the stages; a bad case
+//! exits non-zero with the file and key in the message.
+
+mod common;
+
+use std::process::Command;
+
+fn tangent() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tangent"))
+}
+
+#[test]
+fn run_writes_the_outputs() {
+    let out = common::scratch("cli-run");
+    let case = common::repo().join("cases/cavity-re100.toml");
+    let status = tangent()
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--resolution",
+            "31",
+            "--max-steps",
+            "5",
+            "--quiet",
+            "--set",
+            "output.interval=2.0",
+            "--out",
+        ])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for f in [
+        "frame_00000.vtp",
+        "frame_00001.vtp",
+        "cavity-re100.pvd",
+        "u_centerline.csv",
+        "v_centerline.csv",
+        "u_centerline_ghia.csv",
+        "v_centerline_ghia.csv",
+        "centerlines.png",
+        "summary.json",
+    ] {
+        let meta = std::fs::metadata(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
+        assert!(meta.len() > 0, "{f} is empty");
+    }
+    let pvd = std::fs::read_to_string(out.join("cavity-re100.pvd")).unwrap();
+    assert!(pvd.contains("frame_00000.vtp") && pvd.contains("timestep="));
+    let vtp = std::fs::read_to_string(out.join("frame_00001.vtp")).unwrap();
+    assert!(
+        vtp.contains("Name=\"velocity\"")
+            && vtp.contains("Name=\"pressure\"")
+            && vtp.contains("NumberOfPoints=\"961\"")
+    );
+    let png = std::fs::read(out.join("centerlines.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "case",
+        "backend",
+        "particles",
+        "steps",
+        "simulated_time_s",
+        "wall_time_s",
+        "particle_steps_per_s",
+        "ppe_iterations_mean",
+        "ppe_iterations_max",
+        "wall_crossings",
+    ] {
+        assert!(!s[key].is_null(), "summary.json lacks {key}");
+    }
+    assert_eq!(s["steps"], 5);
+    assert_eq!(s["status"], "max-steps");
+    assert_eq!(s["particles"], 961);
+    for key in [
+        "u_centerline_linf",
+        "u_centerline_l2",
+        "v_centerline_linf",
+        "v_centerline_l2",
+    ] {
+        assert!(
+            s["errors"][key].as_f64().is_some_and(f64::is_finite),
+            "errors.{key}"
+        );
+    }
+    let u = std::fs::read_to_string(out.join("u_centerline_ghia.csv")).unwrap();
+    assert!(u.lines().any(|l| l.starts_with("0.5,-0.20581,")), "{u}");
+}
+
+#[test]
+fn plan_prints_the_stages() {
+    let case = common::repo().join("cases/cavity-re100.toml");
+    let out = tangent()
+        .args(["plan", case.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("mbt-ghosts")
+            && text.contains("pressure-solve")
+            && !text.contains("body-force"),
+        "{text}"
+    );
+}
+
+#[test]
+fn bad_case_fails_with_file_and_key() {
+    let case = common::repo().join("cases/cavity-re100.toml");
+    let out = tangent()
+        .args([
+            "plan",
+            case.to_str().unwrap(),
+            "--set",
+            "fluid.viscosity=-1",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("cavity-re100.toml")
+            && err.contains("fluid.viscosity")
+            && err.contains("non-negative"),
+        "{err}"
+    );
+}

@@ -1,0 +1,59 @@
+//! The assembled pressure Poisson matrix is symmetric to round-off with MBT ghosts folded
+//! in (lattice ghosts on the support radius included), its rows sum to zero (constants are
+//! its null space), and it stays so after particles have moved.
+
+mod common;
+
+use tangent::cpu::CpuSolver;
+use tangent::cpu::ppe::assemble;
+use tangent::cpu::stages::{Neighbourhood, divergence};
+
+fn check(solver: &CpuSolver) {
+    let (nl, gl) = solver.neighbourhood().unwrap();
+    let s = &solver.scene;
+    let nb = Neighbourhood {
+        particles: &solver.particles,
+        neighbours: &nl,
+        ghosts: &gl,
+        kernel: &s.kernel,
+        domain: &s.domain,
+    };
+    assert!(!gl.ghosts.is_empty());
+    let div = divergence(&nb, &solver.particles.velocity);
+    let sys = assemble(&nb, &div, 0.1, s.density, s.body_force);
+    let a = &sys.matrix;
+    let asym = a.asymmetry();
+    assert!(asym < 1e-13, "relative asymmetry {asym:e}");
+    let largest = a.val.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for i in 0..a.n {
+        let row: f64 = a.val[a.row_ptr[i]..a.row_ptr[i + 1]].iter().sum();
+        assert!(row.abs() < 1e-12 * largest, "row {i} sums to {row:e}");
+        assert!(a.get(i, i) > 0.0, "row {i} has no positive diagonal");
+    }
+}
+
+#[test]
+fn symmetric_on_the_initial_lattice() {
+    check(&CpuSolver::new(common::cavity(&[
+        "resolution.particles=31",
+    ])));
+}
+
+#[test]
+fn symmetric_after_particles_moved() {
+    let mut solver = CpuSolver::new(common::cavity(&["resolution.particles=31"]));
+    for _ in 0..40 {
+        solver.step().unwrap();
+    }
+    check(&solver);
+}
+
+#[test]
+fn symmetric_around_a_circle() {
+    let scene = common::scene(&common::boxed(
+        0.1,
+        51,
+        "[[walls]]\nshape = \"circle\"\ncondition = \"no-slip\"\ncenter = [0.05, 0.05]\nradius = 0.012\n",
+    ));
+    check(&CpuSolver::new(scene));
+}
