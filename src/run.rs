@@ -257,7 +257,8 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     };
     summary.kinetic_energy_j_per_m = p.kinetic_energy();
 
-    if let Some(Reference::Ghia1982 { reynolds }) = scene.reference {
+    // A failed run's state is not a result: its profiles are not compared or written.
+    if let (Some(Reference::Ghia1982 { reynolds }), None) = (scene.reference, &failure) {
         let cmp = cavity::compare(&p, &scene, Some(reynolds));
         write_cavity_outputs(out, &scene, &cmp, reynolds)?;
         summary.errors = cmp

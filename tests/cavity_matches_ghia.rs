@@ -1,5 +1,5 @@
 //! The lid-driven cavity at Re = 100 on a coarse 41 x 41 lattice reaches Ghia et al.
-//! (1982) within 0.05 of the lid speed on both centre lines, with no wall crossing and a
+//! (1982) within 0.03 of the lid speed on both centre lines, with no wall crossing and a
 //! converged pressure solve in every step; with the ghosts turned off the same acceptance
 //! fails.
 
@@ -9,8 +9,8 @@ use tangent::cpu::CpuSolver;
 use tangent::run::{RunOptions, run};
 
 /// Errors against Ghia, in units of the lid speed, that a working wall treatment meets at
-/// 41 x 41 (measured: u 0.032, v 0.025 at steady state).
-const BOUND: f64 = 0.05;
+/// 41 x 41 (measured with the case's shifting A = 4: u 0.017, v 0.010 at steady state).
+const BOUND: f64 = 0.03;
 
 fn options(name: &str, max_steps: Option<u64>) -> RunOptions {
     RunOptions {
