@@ -23,6 +23,7 @@
 //! The CPU backend ([`cpu`]) is the f64 reference.
 
 pub mod cpu;
+pub mod gpu;
 pub mod output;
 pub mod particles;
 pub mod plan;

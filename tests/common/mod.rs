@@ -51,3 +51,24 @@ end = 1.0
 "#
     )
 }
+
+/// The GPU context for a GPU test, or `None` (the test prints that it was skipped) where
+/// no adapter exists. With TANGENT_REQUIRE_GPU=1 (set by .ci/run) a missing adapter fails.
+pub fn gpu(test: &str) -> Option<tangent::gpu::GpuContext> {
+    match tangent::gpu::GpuContext::new(&tangent::gpu::AdapterChoice::Best) {
+        Ok(ctx) => {
+            eprintln!(
+                "{test}: on {} ({}, {})",
+                ctx.adapter.name, ctx.adapter.backend, ctx.adapter.driver
+            );
+            Some(ctx)
+        }
+        Err(e) => {
+            if std::env::var("TANGENT_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("{test}: TANGENT_REQUIRE_GPU=1 but no GPU: {e}");
+            }
+            eprintln!("{test}: skipped, no GPU adapter ({e})");
+            None
+        }
+    }
+}

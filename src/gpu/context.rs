@@ -1,0 +1,224 @@
+//! The only place that touches adapter and device set-up.
+//!
+//! `gpu` takes the best adapter present, software ones included; `auto` takes a hardware
+//! adapter if there is one. The device is created with the adapter's own limits, so that
+//! storage bindings can be as large as the card allows (wgpu's defaults cap them at
+//! 128 MiB).
+
+use serde::Serialize;
+
+/// Which adapter to take.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum AdapterChoice {
+    /// The best adapter present: discrete, integrated, virtual, then software (CPU).
+    #[default]
+    Best,
+    /// A hardware adapter only (not a software rasteriser).
+    Hardware,
+    /// The first adapter whose name contains this text (case-insensitive).
+    Named(String),
+}
+
+/// What `tangent info` and summary.json say about an adapter.
+#[derive(Clone, Debug, Serialize)]
+pub struct AdapterSummary {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    pub driver_info: String,
+    pub max_storage_buffer_binding_size: u64,
+    pub max_buffer_size: u64,
+    pub max_compute_workgroup_size_x: u32,
+    pub max_compute_invocations_per_workgroup: u32,
+    pub max_storage_buffers_per_shader_stage: u32,
+    pub timestamp_query: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "no GPU adapter found (on Linux without a GPU, install Mesa's software Vulkan device: apt-get install mesa-vulkan-drivers)"
+    )]
+    NoAdapter,
+    #[error("no hardware GPU adapter found; adapters present: {0}")]
+    NoHardwareAdapter(String),
+    #[error("no adapter's name contains \"{wanted}\"; adapters present: {present}")]
+    NoSuchAdapter { wanted: String, present: String },
+    #[error("the adapter {adapter} refused a device: {source}")]
+    Device {
+        adapter: String,
+        #[source]
+        source: wgpu::RequestDeviceError,
+    },
+    #[error(
+        "{what} needs {needed} bytes in one buffer, more than the device allows ({limit} bytes)"
+    )]
+    TooLarge {
+        what: String,
+        needed: u64,
+        limit: u64,
+    },
+    #[error("the GPU device was lost or a command failed: {0}")]
+    Lost(String),
+}
+
+/// A device and its queue, with what was learned about the adapter.
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter: AdapterSummary,
+    pub limits: wgpu::Limits,
+    pub timestamps: bool,
+}
+
+/// Vulkan, Metal and DX12 (WGPU_BACKEND overrides): GL's compute is not worth its set-up
+/// noise on headless machines.
+fn backends() -> wgpu::Backends {
+    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY)
+}
+
+fn instance() -> wgpu::Instance {
+    // Headless compute: no display handle.
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    desc.backends = backends();
+    wgpu::Instance::new(desc)
+}
+
+fn summary(adapter: &wgpu::Adapter) -> AdapterSummary {
+    let info = adapter.get_info();
+    let limits = adapter.limits();
+    AdapterSummary {
+        name: info.name,
+        backend: format!("{:?}", info.backend),
+        device_type: format!("{:?}", info.device_type),
+        driver: info.driver,
+        driver_info: info.driver_info,
+        max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
+        max_buffer_size: limits.max_buffer_size,
+        max_compute_workgroup_size_x: limits.max_compute_workgroup_size_x,
+        max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+        max_storage_buffers_per_shader_stage: limits.max_storage_buffers_per_shader_stage,
+        timestamp_query: adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+    }
+}
+
+fn rank(t: wgpu::DeviceType) -> u8 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+/// Adapters that can run compute shaders, best first.
+fn adapters() -> Vec<wgpu::Adapter> {
+    let mut list: Vec<wgpu::Adapter> =
+        pollster::block_on(instance().enumerate_adapters(backends()))
+            .into_iter()
+            .filter(|a| {
+                a.get_downlevel_capabilities()
+                    .flags
+                    .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+            })
+            .collect();
+    list.sort_by_key(|a| {
+        let info = a.get_info();
+        rank(info.device_type)
+    });
+    list
+}
+
+/// Every adapter present, best first.
+pub fn list_adapters() -> Vec<AdapterSummary> {
+    adapters().iter().map(summary).collect()
+}
+
+impl GpuContext {
+    pub fn new(choice: &AdapterChoice) -> Result<GpuContext, GpuError> {
+        let list = adapters();
+        let names = || {
+            let v: Vec<String> = list.iter().map(|a| a.get_info().name).collect();
+            if v.is_empty() {
+                "none".to_string()
+            } else {
+                v.join(", ")
+            }
+        };
+        let adapter = match choice {
+            AdapterChoice::Best => list.first().ok_or(GpuError::NoAdapter)?,
+            AdapterChoice::Hardware => list
+                .iter()
+                .find(|a| a.get_info().device_type != wgpu::DeviceType::Cpu)
+                .ok_or_else(|| GpuError::NoHardwareAdapter(names()))?,
+            AdapterChoice::Named(wanted) => list
+                .iter()
+                .find(|a| {
+                    a.get_info()
+                        .name
+                        .to_lowercase()
+                        .contains(&wanted.to_lowercase())
+                })
+                .ok_or_else(|| GpuError::NoSuchAdapter {
+                    wanted: wanted.clone(),
+                    present: names(),
+                })?,
+        };
+        let summary = summary(adapter);
+        let limits = adapter.limits();
+        let timestamps = summary.timestamp_query;
+        let features = if timestamps {
+            wgpu::Features::TIMESTAMP_QUERY
+        } else {
+            wgpu::Features::empty()
+        };
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("tangent"),
+            required_features: features,
+            required_limits: limits.clone(),
+            experimental_features: Default::default(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: Default::default(),
+        }))
+        .map_err(|source| GpuError::Device {
+            adapter: summary.name.clone(),
+            source,
+        })?;
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter: summary,
+            limits,
+            timestamps,
+        })
+    }
+
+    /// Checks that one buffer of `bytes` fits the device.
+    pub fn check_size(&self, what: &str, bytes: u64) -> Result<(), GpuError> {
+        let limit = self
+            .limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size);
+        if bytes > limit {
+            return Err(GpuError::TooLarge {
+                what: what.to_string(),
+                needed: bytes,
+                limit,
+            });
+        }
+        Ok(())
+    }
+
+    /// Waits for all submitted work; a lost device or a failed command becomes an error.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map(|_| ())
+            .map_err(|e| GpuError::Lost(e.to_string()))
+    }
+}

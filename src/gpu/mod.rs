@@ -1,0 +1,10 @@
+//! The wgpu backend (f32): the device context, buffers, one pass struct per shader.
+//! Every pass has a CPU twin of the same name in [`crate::cpu::stages`], and a test runs
+//! both on the same seeded input.
+
+pub mod buffers;
+pub mod context;
+pub mod passes;
+pub mod state;
+
+pub use context::{AdapterChoice, AdapterSummary, GpuContext, GpuError, list_adapters};

@@ -1,0 +1,120 @@
+//! One struct per shader. A pass owns its pipeline and an explicit bind group layout and
+//! records into the caller's encoder; the stepper decides when to submit.
+
+mod viscous;
+
+pub use viscous::Viscous;
+
+use super::context::GpuContext;
+use crate::sph::kernel::KernelKind;
+
+/// How a pass binds one buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Binding {
+    Uniform,
+    Read,
+    ReadWrite,
+}
+
+pub(crate) fn bind_group_layout(
+    ctx: &GpuContext,
+    label: &str,
+    bindings: &[Binding],
+) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .enumerate()
+        .map(|(k, b)| wgpu::BindGroupLayoutEntry {
+            binding: k as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match b {
+                    Binding::Uniform => wgpu::BufferBindingType::Uniform,
+                    Binding::Read => wgpu::BufferBindingType::Storage { read_only: true },
+                    Binding::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    ctx.device
+        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries: &entries,
+        })
+}
+
+/// A compute pipeline from the shared WGSL and a pass's own source, with the kernel
+/// family and the neighbour capacity as `override` constants.
+pub(crate) fn compute_pipeline(
+    ctx: &GpuContext,
+    label: &str,
+    source: &str,
+    layout: &wgpu::BindGroupLayout,
+    kernel: KernelKind,
+    capacity: u32,
+) -> wgpu::ComputePipeline {
+    let code = format!(
+        "{}\n{}",
+        include_str!("../../../shaders/shared/common.wgsl"),
+        source
+    );
+    let module = ctx
+        .device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(code.into()),
+        });
+    let pipeline_layout = ctx
+        .device
+        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(layout)],
+            immediate_size: 0,
+        });
+    let kernel_id = match kernel {
+        KernelKind::QuinticSpline => 0.0,
+        KernelKind::CubicSpline => 1.0,
+        KernelKind::WendlandC2 => 2.0,
+    };
+    ctx.device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(&pipeline_layout),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &[("KERNEL", kernel_id), ("CAPACITY", capacity as f64)],
+                zero_initialize_workgroup_memory: false,
+            },
+            cache: None,
+        })
+}
+
+pub(crate) fn bind_group(
+    ctx: &GpuContext,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(k, b)| wgpu::BindGroupEntry {
+            binding: k as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
+}
+
+/// Workgroups of 64 to cover `n` invocations.
+pub(crate) fn groups(n: u32) -> u32 {
+    n.div_ceil(64).max(1)
+}

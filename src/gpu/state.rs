@@ -1,0 +1,151 @@
+//! Particle data on the device, struct of arrays, f32, in scaled units: positions relative
+//! to the domain origin over L, velocities over U, times over L / U, so that f32 keeps its
+//! precision whatever the case's SI magnitudes.
+
+use super::buffers::{self, GpuGhost, GpuWall, StepParams};
+use super::context::{GpuContext, GpuError};
+use crate::cpu::ghosts::GhostLists;
+use crate::cpu::neighbours::NeighbourLists;
+use crate::particles::Particles;
+use crate::scene::Scene;
+use crate::sph::boundary::WallCondition;
+use glam::DVec2;
+
+/// The scales between SI and the device's units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scales {
+    pub origin: DVec2,
+    pub length: f64,
+    pub speed: f64,
+}
+
+impl Scales {
+    pub fn of(scene: &Scene) -> Scales {
+        Scales {
+            origin: scene.domain.min,
+            length: scene.length_scale,
+            speed: scene.speed_scale,
+        }
+    }
+    pub fn time(&self) -> f64 {
+        self.length / self.speed
+    }
+}
+
+pub struct GpuState {
+    pub n_fluid: u32,
+    pub n_total: u32,
+    pub capacity: u32,
+    pub params: wgpu::Buffer,
+    pub position: wgpu::Buffer,
+    pub velocity: wgpu::Buffer,
+    pub volume: wgpu::Buffer,
+    pub walls: wgpu::Buffer,
+    pub neighbours: wgpu::Buffer,
+    pub ghost_start: wgpu::Buffer,
+    pub ghosts: wgpu::Buffer,
+    pub v_star: wgpu::Buffer,
+}
+
+fn f2(v: DVec2) -> [f32; 2] {
+    [v.x as f32, v.y as f32]
+}
+
+impl GpuState {
+    /// Uploads a state with its neighbour lists and ghosts, and the step's scalars.
+    pub fn upload(
+        ctx: &GpuContext,
+        scene: &Scene,
+        p: &Particles,
+        nl: &NeighbourLists,
+        gl: &GhostLists,
+        dt: f64,
+    ) -> Result<GpuState, GpuError> {
+        let s = Scales::of(scene);
+        let l2 = s.length * s.length;
+        let position: Vec<[f32; 2]> = p
+            .position
+            .iter()
+            .map(|x| f2((*x - s.origin) / s.length))
+            .collect();
+        let velocity: Vec<[f32; 2]> = p.velocity.iter().map(|v| f2(*v / s.speed)).collect();
+        let volume: Vec<f32> = (0..p.len()).map(|i| (p.volume(i) / l2) as f32).collect();
+        let walls: Vec<GpuWall> = p
+            .wall_normal
+            .iter()
+            .zip(&p.wall_condition)
+            .map(|(n, c)| GpuWall {
+                normal: f2(*n),
+                condition: match c {
+                    WallCondition::NoSlip => 0,
+                    WallCondition::FreeSlip => 1,
+                    WallCondition::ZeroGradient => 2,
+                },
+                pad: 0,
+            })
+            .collect();
+        let cap = nl.capacity;
+        let mut rows = vec![0u32; p.len() * (cap + 1)];
+        for i in 0..p.len() {
+            let row = &mut rows[i * (cap + 1)..(i + 1) * (cap + 1)];
+            let list = nl.of(i);
+            row[0] = list.len() as u32;
+            row[1..=list.len()].copy_from_slice(list);
+        }
+        let ghosts: Vec<GpuGhost> = gl
+            .ghosts
+            .iter()
+            .map(|g| GpuGhost {
+                offset: f2(g.offset / s.length),
+                mother: g.mother,
+                wall: g.wall,
+                share: g.share as f32,
+                pad: 0,
+            })
+            .collect();
+        let size = scene.domain.size() / s.length;
+        let params = StepParams {
+            n_fluid: p.n_fluid as u32,
+            n_total: p.len() as u32,
+            h: (scene.kernel.h / s.length) as f32,
+            dt: (dt / s.time()) as f32,
+            nu: (scene.nu() / (s.speed * s.length)) as f32,
+            rho: 1.0,
+            force: f2(scene.body_force * (s.length / (s.speed * s.speed))),
+            size: f2(size),
+            periodic: [
+                scene.domain.periodic[0] as u32,
+                scene.domain.periodic[1] as u32,
+            ],
+        };
+        let none = wgpu::BufferUsages::empty();
+        Ok(GpuState {
+            n_fluid: p.n_fluid as u32,
+            n_total: p.len() as u32,
+            capacity: cap as u32,
+            params: buffers::uniform(ctx, "params", &params),
+            position: buffers::storage(ctx, "position", &position, none)?,
+            velocity: buffers::storage(ctx, "velocity", &velocity, none)?,
+            volume: buffers::storage(ctx, "volume", &volume, none)?,
+            walls: buffers::storage(ctx, "walls", &walls, none)?,
+            neighbours: buffers::storage(ctx, "neighbours", &rows, none)?,
+            ghost_start: buffers::storage(ctx, "ghost_start", &gl.start, none)?,
+            ghosts: buffers::storage(ctx, "ghosts", &ghosts, none)?,
+            v_star: buffers::storage(ctx, "v_star", &velocity, none)?,
+        })
+    }
+
+    /// A velocity-like buffer back in SI units.
+    pub fn read_velocity(
+        &self,
+        ctx: &GpuContext,
+        buffer: &wgpu::Buffer,
+        scales: Scales,
+    ) -> Result<Vec<DVec2>, GpuError> {
+        let raw: Vec<[f32; 2]> = buffers::read(ctx, buffer, self.n_total as usize)?;
+        Ok(raw
+            .into_iter()
+            .map(|v| DVec2::new(v[0] as f64, v[1] as f64) * scales.speed)
+            .collect())
+    }
+}
