@@ -48,13 +48,7 @@ fn stages(c: &mut Criterion) {
         b.iter(|| solver.neighbourhood().unwrap())
     });
     let (nl, gl) = solver.neighbourhood().unwrap();
-    let nb = Neighbourhood {
-        particles: &solver.particles,
-        neighbours: &nl,
-        ghosts: &gl,
-        kernel: &s.kernel,
-        domain: &s.domain,
-    };
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
     let dt = solver.next_dt();
     group.bench_function("viscous", |b| {
         b.iter(|| viscous(&nb, s.nu(), s.body_force, dt))

@@ -15,13 +15,7 @@ fn cg_equals_cholesky() {
     }
     let (nl, gl) = solver.neighbourhood().unwrap();
     let s = &solver.scene;
-    let nb = Neighbourhood {
-        particles: &solver.particles,
-        neighbours: &nl,
-        ghosts: &gl,
-        kernel: &s.kernel,
-        domain: &s.domain,
-    };
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
     let dt = solver.next_dt();
     let v_star = viscous(&nb, s.nu(), s.body_force, dt);
     let div = divergence(&nb, &v_star);
@@ -56,13 +50,7 @@ fn unconverged_solve_is_reported() {
     let solver = CpuSolver::new(common::cavity(&["resolution.particles=31"]));
     let (nl, gl) = solver.neighbourhood().unwrap();
     let s = &solver.scene;
-    let nb = Neighbourhood {
-        particles: &solver.particles,
-        neighbours: &nl,
-        ghosts: &gl,
-        kernel: &s.kernel,
-        domain: &s.domain,
-    };
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
     let v_star = viscous(&nb, s.nu(), s.body_force, 1.0);
     let div = divergence(&nb, &v_star);
     let sys = assemble(&nb, &div, 1.0, s.density, s.body_force);

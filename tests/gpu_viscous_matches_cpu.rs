@@ -22,13 +22,7 @@ fn viscous_pass_matches_its_twin() {
     }
     let (nl, gl) = solver.neighbourhood().unwrap();
     let s = &solver.scene;
-    let nb = Neighbourhood {
-        particles: &solver.particles,
-        neighbours: &nl,
-        ghosts: &gl,
-        kernel: &s.kernel,
-        domain: &s.domain,
-    };
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
     let dt = solver.next_dt();
     let cpu = viscous(&nb, s.nu(), s.body_force, dt);
 

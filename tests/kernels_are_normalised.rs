@@ -1,19 +1,11 @@
 //! Every kernel integrates to one, vanishes outside its support, and on a lattice gives
 //! sum V W = 1 and sum V r_ij (x) grad W = -I.
 
+mod common;
+
 use glam::DVec2;
 use tangent::sph::kernel::{Kernel, KernelKind};
 use tangent::sph::operators::grad_w;
-
-fn h_over_dx(kind: KernelKind) -> f64 {
-    // The ratios at which each kernel is used: Wendland C2 needs a wider support to
-    // reach the partition of unity on a lattice.
-    match kind {
-        KernelKind::QuinticSpline => 1.0,
-        KernelKind::CubicSpline => 1.3,
-        KernelKind::WendlandC2 => 2.0,
-    }
-}
 
 #[test]
 fn integral_is_one() {
@@ -48,7 +40,7 @@ fn support_is_compact() {
 fn lattice_sums_are_partition_of_unity_and_minus_identity() {
     for kind in KernelKind::ALL {
         let dx = 0.01;
-        let k = Kernel::new(kind, h_over_dx(kind) * dx);
+        let k = Kernel::new(kind, common::h_over_dx(kind) * dx);
         let reach = (k.support() / dx).ceil() as i32 + 1;
         let mut shepard = 0.0;
         let mut m = [[0.0f64; 2]; 2];

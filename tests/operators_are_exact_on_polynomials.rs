@@ -2,6 +2,8 @@
 //! (Laplacian, second derivative) on a lattice, and the trace of the n-dimensional second
 //! derivative (Eq. 7 with n + 2 = 4) is Eq. 8.
 
+mod common;
+
 use glam::{DMat2, DVec2};
 use tangent::sph::kernel::{Kernel, KernelKind};
 use tangent::sph::operators;
@@ -22,20 +24,11 @@ fn lattice(k: &Kernel, dx: f64) -> Vec<(DVec2, f64, DVec2)> {
     out
 }
 
-/// The ratios of kernels_are_normalised.rs: Wendland C2 needs the wider support.
-fn h_over_dx(kind: KernelKind) -> f64 {
-    match kind {
-        KernelKind::QuinticSpline => 1.0,
-        KernelKind::CubicSpline => 1.3,
-        KernelKind::WendlandC2 => 2.0,
-    }
-}
-
 #[test]
 fn gradient_and_divergence_of_linear_fields() {
     for kind in KernelKind::ALL {
         let dx = 0.02;
-        let k = Kernel::new(kind, h_over_dx(kind) * dx);
+        let k = Kernel::new(kind, common::h_over_dx(kind) * dx);
         let nb = lattice(&k, dx);
         let g = DVec2::new(1.5, -0.7);
         let f = |x: DVec2| 3.0 + g.dot(x);
@@ -63,7 +56,7 @@ fn gradient_and_divergence_of_linear_fields() {
 fn laplacian_and_second_derivative_of_quadratics() {
     for kind in KernelKind::ALL {
         let dx = 0.02;
-        let k = Kernel::new(kind, h_over_dx(kind) * dx);
+        let k = Kernel::new(kind, common::h_over_dx(kind) * dx);
         let nb = lattice(&k, dx);
         // f = 2 x^2 + x y - y^2: Hessian [[4, 1], [1, -2]], Laplacian 2.
         let f = |x: DVec2| 2.0 * x.x * x.x + x.x * x.y - x.y * x.y;
@@ -73,7 +66,7 @@ fn laplacian_and_second_derivative_of_quadratics() {
         // Each component needs the fourth moment of the lattice to be isotropic, which a
         // square lattice approaches only with more neighbours than the solver uses (at
         // h = dx the quintic gives H_xx = 4.51 for 4): measure it at twice the ratio.
-        let k = Kernel::new(kind, 2.0 * h_over_dx(kind) * dx);
+        let k = Kernel::new(kind, 2.0 * common::h_over_dx(kind) * dx);
         let nb = lattice(&k, dx);
         let samples = || nb.iter().map(|(r, v, x)| (*r, *v, f(*x)));
         let hess = operators::second_derivative(&k, 0.0, samples());

@@ -129,13 +129,7 @@ impl CpuSolver {
         } else {
             0.0
         };
-        let nb = Neighbourhood {
-            particles: &self.particles,
-            neighbours: &nl,
-            ghosts: &gl,
-            kernel: &s.kernel,
-            domain: &s.domain,
-        };
+        let nb = Neighbourhood::of(self, &nl, &gl);
         let check = |v: &[DVec2], stage: &'static str| match v.iter().position(|x| !x.is_finite()) {
             Some(particle) => Err(StepError::NonFinite {
                 step,

@@ -25,6 +25,21 @@ pub struct Neighbourhood<'a> {
 }
 
 impl<'a> Neighbourhood<'a> {
+    /// The neighbourhood of a solver's current state, given its lists.
+    pub fn of(
+        solver: &'a crate::cpu::CpuSolver,
+        neighbours: &'a NeighbourLists,
+        ghosts: &'a GhostLists,
+    ) -> Self {
+        Neighbourhood {
+            particles: &solver.particles,
+            neighbours,
+            ghosts,
+            kernel: &solver.scene.kernel,
+            domain: &solver.scene.domain,
+        }
+    }
+
     /// Real neighbours of i as (j, r_ij, V_j).
     #[inline]
     pub fn real(&self, i: usize) -> impl Iterator<Item = (usize, DVec2, f64)> + '_ {

@@ -72,3 +72,14 @@ pub fn gpu(test: &str) -> Option<tangent::gpu::GpuContext> {
         }
     }
 }
+
+/// The h / dx at which each kernel is tested: Wendland C2 needs a wider support to reach
+/// the partition of unity on a lattice.
+pub fn h_over_dx(kind: tangent::sph::kernel::KernelKind) -> f64 {
+    use tangent::sph::kernel::KernelKind;
+    match kind {
+        KernelKind::QuinticSpline => 1.0,
+        KernelKind::CubicSpline => 1.3,
+        KernelKind::WendlandC2 => 2.0,
+    }
+}
