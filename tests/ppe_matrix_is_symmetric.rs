@@ -18,9 +18,10 @@ fn check(solver: &CpuSolver) {
     let a = &sys.matrix;
     let asym = a.asymmetry();
     assert!(asym < 1e-13, "relative asymmetry {asym:e}");
-    let largest = a.val.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for i in 0..a.n {
-        let row: f64 = a.val[a.row_ptr[i]..a.row_ptr[i + 1]].iter().sum();
+    let largest = a.val().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let ptr = a.row_ptr();
+    for i in 0..a.n() {
+        let row: f64 = a.val()[ptr[i] as usize..ptr[i + 1] as usize].iter().sum();
         assert!(row.abs() < 1e-12 * largest, "row {i} sums to {row:e}");
         assert!(a.get(i, i) > 0.0, "row {i} has no positive diagonal");
     }

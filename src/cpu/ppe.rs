@@ -10,29 +10,50 @@
 //! A ghost of mother j couples i to j itself, so the sparsity is the neighbour lists'.
 
 use crate::cpu::stages::Neighbourhood;
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use crate::sph::operators::laplacian_weight;
 use glam::DVec2;
 use rayon::prelude::*;
 
-/// Compressed sparse rows; the matrix is symmetric, so this is also its CSC form.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// The PPE matrix as a faer sparse matrix. It is symmetric, so its compressed columns
+/// are also its compressed rows: row i's columns are `col()[row_ptr()[i]..row_ptr()[i + 1]]`.
+#[derive(Clone, Debug)]
 pub struct Csr {
-    pub n: usize,
-    pub row_ptr: Vec<usize>,
-    pub col: Vec<u32>,
-    pub val: Vec<f64>,
+    pub matrix: SparseColMat<u32, f64>,
 }
 
 impl Csr {
+    pub fn n(&self) -> usize {
+        self.matrix.nrows()
+    }
+
+    pub fn row_ptr(&self) -> &[u32] {
+        self.matrix.symbolic().col_ptr()
+    }
+
+    pub fn col(&self) -> &[u32] {
+        self.matrix.symbolic().row_idx()
+    }
+
+    pub fn val(&self) -> &[f64] {
+        self.matrix.val()
+    }
+
+    fn row(&self, i: usize) -> std::ops::Range<usize> {
+        let p = self.row_ptr();
+        p[i] as usize..p[i + 1] as usize
+    }
+
     pub fn get(&self, i: usize, j: usize) -> f64 {
-        let cols = &self.col[self.row_ptr[i]..self.row_ptr[i + 1]];
-        cols.binary_search(&(j as u32))
-            .map(|k| self.val[self.row_ptr[i] + k])
+        let r = self.row(i);
+        self.col()[r.clone()]
+            .binary_search(&(j as u32))
+            .map(|k| self.val()[r.start + k])
             .unwrap_or(0.0)
     }
 
     pub fn diagonal(&self) -> Vec<f64> {
-        (0..self.n).map(|i| self.get(i, i)).collect()
+        (0..self.n()).map(|i| self.get(i, i)).collect()
     }
 
     /// y = A x, rows in parallel (each row summed in a fixed order).
@@ -40,25 +61,29 @@ impl Csr {
         y.par_iter_mut()
             .with_min_len(DOT_CHUNK)
             .enumerate()
-            .for_each(|(i, yi)| {
-                let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-                *yi = self.col[a..b]
-                    .iter()
-                    .zip(&self.val[a..b])
-                    .map(|(&j, &v)| v * x[j as usize])
-                    .sum();
-            });
+            .for_each(|(i, yi)| *yi = self.row_dot(i, x));
+    }
+
+    /// Row i of A times x.
+    #[inline]
+    pub fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        let r = self.row(i);
+        self.col()[r.clone()]
+            .iter()
+            .zip(&self.val()[r])
+            .map(|(&j, &v)| v * x[j as usize])
+            .sum()
     }
 
     /// The largest |A_ij - A_ji| relative to the largest |A_ij|.
     pub fn asymmetry(&self) -> f64 {
         let mut worst = 0.0f64;
         let mut largest = 0.0f64;
-        for i in 0..self.n {
-            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
-                let j = self.col[k] as usize;
-                largest = largest.max(self.val[k].abs());
-                worst = worst.max((self.val[k] - self.get(j, i)).abs());
+        for i in 0..self.n() {
+            for k in self.row(i) {
+                let j = self.col()[k] as usize;
+                largest = largest.max(self.val()[k].abs());
+                worst = worst.max((self.val()[k] - self.get(j, i)).abs());
             }
         }
         if largest > 0.0 { worst / largest } else { 0.0 }
@@ -150,22 +175,23 @@ pub fn assemble(
             (len, cols, vals, rhs)
         })
         .collect();
-    let mut matrix = Csr {
-        n,
-        row_ptr: Vec::with_capacity(n + 1),
-        col: Vec::new(),
-        val: Vec::new(),
-    };
-    matrix.row_ptr.push(0);
+    let mut row_ptr = Vec::with_capacity(n + 1);
+    row_ptr.push(0u32);
+    let mut col = Vec::new();
+    let mut val = Vec::new();
     let mut rhs = Vec::with_capacity(n);
     for (len, cols, vals, b) in chunks {
         for l in len {
-            matrix.row_ptr.push(matrix.row_ptr.last().unwrap() + l);
+            row_ptr.push(row_ptr.last().unwrap() + l as u32);
         }
-        matrix.col.extend(cols);
-        matrix.val.extend(vals);
+        col.extend(cols);
+        val.extend(vals);
         rhs.extend(b);
     }
+    let symbolic = SymbolicSparseColMat::new_checked(n, n, row_ptr, None, col);
+    let matrix = Csr {
+        matrix: SparseColMat::new(symbolic, val),
+    };
     PressureSystem { matrix, rhs }
 }
 
@@ -204,7 +230,7 @@ pub struct PcgReport {
 /// Jacobi-preconditioned CG on A x = b, starting from `x` (warm start). The mean of `b`
 /// is removed first and the mean of `x` after, as the system is singular by constants.
 pub fn pcg(a: &Csr, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: u32) -> PcgReport {
-    let n = a.n;
+    let n = a.n();
     let mut b = b.to_vec();
     remove_mean(&mut b);
     remove_mean(x);
@@ -242,12 +268,7 @@ pub fn pcg(a: &Csr, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: u3
                 let mut sum = 0.0;
                 for (k, qi) in qc.iter_mut().enumerate() {
                     let i = base + k;
-                    let (lo, hi) = (a.row_ptr[i], a.row_ptr[i + 1]);
-                    *qi = a.col[lo..hi]
-                        .iter()
-                        .zip(&a.val[lo..hi])
-                        .map(|(&j, &v)| v * d[j as usize])
-                        .sum();
+                    *qi = a.row_dot(i, &d);
                     sum += d[i] * *qi;
                 }
                 sum
@@ -298,16 +319,16 @@ pub fn pcg(a: &Csr, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: u3
 pub fn cholesky_solve(a: &Csr, b: &[f64]) -> Result<Vec<f64>, String> {
     use faer::linalg::solvers::Solve;
     use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-    let m = a.n - 1;
+    let m = a.n() - 1;
     let mut col_ptr = Vec::with_capacity(m + 1);
     let mut row_idx = Vec::new();
     let mut val = Vec::new();
     col_ptr.push(0usize);
-    for i in 1..a.n {
-        for k in a.row_ptr[i]..a.row_ptr[i + 1] {
-            if a.col[k] != 0 {
-                row_idx.push(a.col[k] as usize - 1);
-                val.push(a.val[k]);
+    for i in 1..a.n() {
+        for k in a.row(i) {
+            if a.col()[k] != 0 {
+                row_idx.push(a.col()[k] as usize - 1);
+                val.push(a.val()[k]);
             }
         }
         col_ptr.push(row_idx.len());
@@ -321,7 +342,7 @@ pub fn cholesky_solve(a: &Csr, b: &[f64]) -> Result<Vec<f64>, String> {
     remove_mean(&mut bb);
     let mut rhs = faer::Mat::<f64>::from_fn(m, 1, |i, _| bb[i + 1]);
     llt.solve_in_place(rhs.as_mut());
-    let mut x = vec![0.0; a.n];
+    let mut x = vec![0.0; a.n()];
     for i in 0..m {
         x[i + 1] = rhs[(i, 0)];
     }
