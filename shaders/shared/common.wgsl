@@ -72,6 +72,15 @@ fn kernel_dw(r: f32, h: f32) -> f32 {
     return kernel_sigma(h) * d / h;
 }
 
+// grad_i W_ij = (r_ij / r) W'(r); zero at r = 0.
+fn grad_w(rij: vec2<f32>, h: f32) -> vec2<f32> {
+    let r = length(rij);
+    if r <= 0.0 {
+        return vec2<f32>(0.0);
+    }
+    return rij * (kernel_dw(r, h) / r);
+}
+
 // The Laplacian weight 2 W'(r) r / (r^2 + eta^2) of Eq. 8, eta = 0.1 h.
 fn laplacian_weight(r: f32, h: f32) -> f32 {
     let eta = 0.1 * h;

@@ -10,8 +10,8 @@
 //! A ghost of mother j couples i to j itself, so the sparsity is the neighbour lists'.
 
 use crate::cpu::stages::Neighbourhood;
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use crate::sph::operators::laplacian_weight;
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use glam::DVec2;
 use rayon::prelude::*;
 

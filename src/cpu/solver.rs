@@ -158,11 +158,7 @@ impl CpuSolver {
                 stage: "pressure-solve",
             });
         }
-        let grad_p = stages::pressure_gradient(&nb, &pressure, rho, force);
-        let mut v = v_star;
-        for (vi, g) in v.iter_mut().zip(&grad_p) {
-            *vi -= dt / rho * *g;
-        }
+        let mut v = stages::projection(&nb, &v_star, &pressure, rho, force, dt);
         check(&v, "projection")?;
         let shift = if self.plan.has(Stage::Shifting) {
             let max_speed = v.iter().map(|x| x.length()).fold(0.0, f64::max);

@@ -167,6 +167,24 @@ pub fn pressure_gradient(
         .collect()
 }
 
+/// Projection: v = v* - dt grad p / rho at fluid particles (wall particles keep their
+/// velocity).
+pub fn projection(
+    nb: &Neighbourhood,
+    v_star: &[DVec2],
+    pressure: &[f64],
+    rho: f64,
+    force: DVec2,
+    dt: f64,
+) -> Vec<DVec2> {
+    let grad_p = pressure_gradient(nb, pressure, rho, force);
+    let mut v = v_star.to_vec();
+    for (vi, g) in v.iter_mut().zip(&grad_p) {
+        *vi -= dt / rho * *g;
+    }
+    v
+}
+
 /// Fickian particle shifting (Lind et al. 2012): dr = -A h |v|max dt grad C with
 /// grad C = sum V_j grad W_ij over real neighbours and ghosts. The velocity is carried to
 /// the shifted position to first order, v += (grad v) dr. Returns dr per fluid particle.

@@ -45,6 +45,8 @@ pub struct GpuState {
     pub ghost_start: wgpu::Buffer,
     pub ghosts: wgpu::Buffer,
     pub v_star: wgpu::Buffer,
+    pub pressure: wgpu::Buffer,
+    pub divergence: wgpu::Buffer,
 }
 
 fn f2(v: DVec2) -> [f32; 2] {
@@ -119,6 +121,12 @@ impl GpuState {
             ],
         };
         let none = wgpu::BufferUsages::empty();
+        let pressure_scale = scene.density * s.speed * s.speed;
+        let pressure: Vec<f32> = p
+            .pressure
+            .iter()
+            .map(|x| (x / pressure_scale) as f32)
+            .collect();
         Ok(GpuState {
             n_fluid: p.n_fluid as u32,
             n_total: p.len() as u32,
@@ -132,7 +140,27 @@ impl GpuState {
             ghost_start: buffers::storage(ctx, "ghost_start", &gl.start, none)?,
             ghosts: buffers::storage(ctx, "ghosts", &ghosts, none)?,
             v_star: buffers::storage(ctx, "v_star", &velocity, none)?,
+            pressure: buffers::storage(ctx, "pressure", &pressure, none)?,
+            divergence: buffers::storage(ctx, "divergence", &vec![0.0f32; p.len()], none)?,
         })
+    }
+
+    /// Overwrites the v* buffer (SI velocities in, scaled on the way).
+    pub fn write_v_star(&self, ctx: &GpuContext, v: &[DVec2], scales: Scales) {
+        let raw: Vec<[f32; 2]> = v.iter().map(|x| f2(*x / scales.speed)).collect();
+        ctx.queue
+            .write_buffer(&self.v_star, 0, bytemuck::cast_slice(&raw));
+    }
+
+    /// A scalar buffer back, times `scale`.
+    pub fn read_scalar(
+        &self,
+        ctx: &GpuContext,
+        buffer: &wgpu::Buffer,
+        scale: f64,
+    ) -> Result<Vec<f64>, GpuError> {
+        let raw: Vec<f32> = buffers::read(ctx, buffer, self.n_total as usize)?;
+        Ok(raw.into_iter().map(|v| v as f64 * scale).collect())
     }
 
     /// A velocity-like buffer back in SI units.

@@ -1,9 +1,9 @@
 //! One struct per shader. A pass owns its pipeline and an explicit bind group layout and
 //! records into the caller's encoder; the stepper decides when to submit.
 
-mod viscous;
+mod particle_sum;
 
-pub use viscous::Viscous;
+pub use particle_sum::{Divergence, Projection, Viscous};
 
 use super::context::GpuContext;
 use crate::sph::kernel::KernelKind;

@@ -1,0 +1,41 @@
+// div v at fluid particles (zero at wall particles), ghosts included.
+// CPU twin: cpu::stages::divergence.
+
+@group(0) @binding(0) var<uniform> params: StepParams;
+@group(0) @binding(1) var<storage, read> position: array<vec2<f32>>;
+@group(0) @binding(2) var<storage, read> velocity: array<vec2<f32>>;
+@group(0) @binding(3) var<storage, read> volume: array<f32>;
+@group(0) @binding(4) var<storage, read> walls: array<Wall>;
+@group(0) @binding(5) var<storage, read> neighbours: array<u32>;
+@group(0) @binding(6) var<storage, read> ghost_start: array<u32>;
+@group(0) @binding(7) var<storage, read> ghosts: array<Ghost>;
+@group(0) @binding(8) var<storage, read_write> divergence: array<f32>;
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.n_total {
+        return;
+    }
+    if i >= params.n_fluid {
+        divergence[i] = 0.0;
+        return;
+    }
+    let h = params.h;
+    let vi = velocity[i];
+    var div = 0.0;
+    let row = i * (CAPACITY + 1u);
+    let count = neighbours[row];
+    for (var k = 0u; k < count; k++) {
+        let j = neighbours[row + 1u + k];
+        let r = min_image(position[i] - position[j], params);
+        div += volume[j] * dot(velocity[j] - vi, grad_w(r, h));
+    }
+    for (var g = ghost_start[i]; g < ghost_start[i + 1u]; g++) {
+        let gh = ghosts[g];
+        let w = walls[gh.wall - params.n_fluid];
+        let vg = ghost_velocity(w.condition, velocity[gh.mother], velocity[gh.wall], w.normal);
+        div += volume[gh.mother] * gh.share * dot(vg - vi, grad_w(gh.offset, h));
+    }
+    divergence[i] = div;
+}

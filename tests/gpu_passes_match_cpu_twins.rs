@@ -1,0 +1,138 @@
+//! Each GPU kernel-sum pass (`viscous`, `divergence`, `projection`) gives what its CPU
+//! twin gives on the same disordered input, ghosts and a body force included, to f32
+//! accuracy.
+
+mod common;
+
+use glam::DVec2;
+use tangent::cpu::CpuSolver;
+use tangent::cpu::ghosts::GhostLists;
+use tangent::cpu::neighbours::NeighbourLists;
+use tangent::cpu::ppe::{assemble, pcg};
+use tangent::cpu::stages::{Neighbourhood, divergence, projection, viscous};
+use tangent::gpu::GpuContext;
+use tangent::gpu::passes::{Divergence, Projection, Viscous};
+use tangent::gpu::state::{GpuState, Scales};
+
+/// A cavity after 20 CPU steps: particles off the lattice, every ghost kind in use.
+fn seeded() -> (CpuSolver, NeighbourLists, GhostLists, f64) {
+    let mut solver = CpuSolver::new(common::cavity(&[
+        "resolution.particles=31",
+        "fluid.body_force=[1e-6, -2e-6]",
+    ]));
+    for _ in 0..20 {
+        solver.step().unwrap();
+    }
+    let (nl, gl) = solver.neighbourhood().unwrap();
+    let dt = solver.next_dt();
+    (solver, nl, gl, dt)
+}
+
+fn submit(ctx: &GpuContext, record: impl FnOnce(&mut wgpu::CommandEncoder)) {
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    record(&mut encoder);
+    ctx.queue.submit([encoder.finish()]);
+}
+
+/// max |a - b| over max |b|.
+fn relative<T: Copy>(a: &[T], b: &[T], norm: impl Fn(T, T) -> f64, size: impl Fn(T) -> f64) -> f64 {
+    let largest = b.iter().map(|x| size(*x)).fold(0.0, f64::max);
+    assert!(largest > 0.0);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| norm(*x, *y))
+        .fold(0.0, f64::max)
+        / largest
+}
+
+#[test]
+fn viscous_matches_its_twin() {
+    let Some(ctx) = common::gpu("viscous_matches_its_twin") else {
+        return;
+    };
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    let cpu = viscous(
+        &Neighbourhood::of(&solver, &nl, &gl),
+        s.nu(),
+        s.body_force,
+        dt,
+    );
+    let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
+    let pass = Viscous::new(&ctx, s.kernel.kind, state.capacity);
+    let bind = pass.bind(&ctx, &state);
+    submit(&ctx, |e| pass.record(e, &bind, &state));
+    let gpu = state
+        .read_velocity(&ctx, &state.v_star, Scales::of(s))
+        .unwrap();
+    // The increments dt (nu lap v + F) are what the pass computes.
+    let v = &solver.particles.velocity;
+    let inc = |w: &[DVec2]| -> Vec<DVec2> { w.iter().zip(v).map(|(a, b)| *a - *b).collect() };
+    let worst = relative(
+        &inc(&gpu),
+        &inc(&cpu),
+        |a, b| (a - b).length(),
+        |b| b.length(),
+    );
+    eprintln!("viscous: worst difference {worst:.2e} of the largest increment");
+    assert!(worst < 1e-3, "{worst}");
+}
+
+#[test]
+fn divergence_matches_its_twin() {
+    let Some(ctx) = common::gpu("divergence_matches_its_twin") else {
+        return;
+    };
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
+    let v_star = viscous(&nb, s.nu(), s.body_force, dt);
+    let cpu = divergence(&nb, &v_star);
+    let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
+    let scales = Scales::of(s);
+    state.write_v_star(&ctx, &v_star, scales);
+    let pass = Divergence::new(&ctx, s.kernel.kind, state.capacity);
+    let bind = pass.bind(&ctx, &state);
+    submit(&ctx, |e| pass.record(e, &bind, &state));
+    let gpu = state
+        .read_scalar(&ctx, &state.divergence, 1.0 / scales.time())
+        .unwrap();
+    let worst = relative(&gpu, &cpu, |a, b| (a - b).abs(), f64::abs);
+    eprintln!("divergence: worst difference {worst:.2e} of the largest |div v*|");
+    assert!(worst < 1e-3, "{worst}");
+}
+
+#[test]
+fn projection_matches_its_twin() {
+    let Some(ctx) = common::gpu("projection_matches_its_twin") else {
+        return;
+    };
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
+    let v_star = viscous(&nb, s.nu(), s.body_force, dt);
+    let div = divergence(&nb, &v_star);
+    let sys = assemble(&nb, &div, dt, s.density, s.body_force);
+    let mut pressure = solver.particles.pressure.clone();
+    assert!(pcg(&sys.matrix, &sys.rhs, &mut pressure, 1e-10, 10_000).converged);
+    let cpu = projection(&nb, &v_star, &pressure, s.density, s.body_force, dt);
+
+    let mut with_pressure = solver.particles.clone();
+    with_pressure.pressure = pressure;
+    let state = GpuState::upload(&ctx, s, &with_pressure, &nl, &gl, dt).unwrap();
+    let scales = Scales::of(s);
+    state.write_v_star(&ctx, &v_star, scales);
+    let pass = Projection::new(&ctx, s.kernel.kind, state.capacity);
+    let bind = pass.bind(&ctx, &state);
+    submit(&ctx, |e| pass.record(e, &bind, &state));
+    let gpu = state.read_velocity(&ctx, &state.v_star, scales).unwrap();
+    let inc = |w: &[DVec2]| -> Vec<DVec2> { w.iter().zip(&v_star).map(|(a, b)| *a - *b).collect() };
+    let worst = relative(
+        &inc(&gpu),
+        &inc(&cpu),
+        |a, b| (a - b).length(),
+        |b| b.length(),
+    );
+    eprintln!("projection: worst difference {worst:.2e} of the largest pressure correction");
+    assert!(worst < 1e-3, "{worst}");
+}
