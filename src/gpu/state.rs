@@ -46,7 +46,10 @@ pub struct GpuState {
     pub ghosts: wgpu::Buffer,
     pub v_star: wgpu::Buffer,
     pub pressure: wgpu::Buffer,
+    /// div v* in, then the PPE right-hand side over it.
     pub divergence: wgpu::Buffer,
+    /// PPE coefficients, rows laid out as `neighbours`: [diagonal, off-diagonals].
+    pub coeff: wgpu::Buffer,
 }
 
 fn f2(v: DVec2) -> [f32; 2] {
@@ -142,6 +145,7 @@ impl GpuState {
             v_star: buffers::storage(ctx, "v_star", &velocity, none)?,
             pressure: buffers::storage(ctx, "pressure", &pressure, none)?,
             divergence: buffers::storage(ctx, "divergence", &vec![0.0f32; p.len()], none)?,
+            coeff: buffers::storage(ctx, "coeff", &vec![0.0f32; rows.len()], none)?,
         })
     }
 
@@ -150,6 +154,19 @@ impl GpuState {
         let raw: Vec<[f32; 2]> = v.iter().map(|x| f2(*x / scales.speed)).collect();
         ctx.queue
             .write_buffer(&self.v_star, 0, bytemuck::cast_slice(&raw));
+    }
+
+    /// Overwrites a per-particle scalar buffer with `values / scale`.
+    pub fn write_scalar(
+        &self,
+        ctx: &GpuContext,
+        buffer: &wgpu::Buffer,
+        values: &[f64],
+        scale: f64,
+    ) {
+        let raw: Vec<f32> = values.iter().map(|x| (x / scale) as f32).collect();
+        ctx.queue
+            .write_buffer(buffer, 0, bytemuck::cast_slice(&raw));
     }
 
     /// A scalar buffer back, times `scale`.

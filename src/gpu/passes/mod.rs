@@ -2,8 +2,10 @@
 //! records into the caller's encoder; the stepper decides when to submit.
 
 mod particle_sum;
+mod ppe;
 
 pub use particle_sum::{Divergence, Projection, Viscous};
+pub use ppe::{Pcg, PcgBuffers, PcgParams, PpeAssemble};
 
 use super::context::GpuContext;
 use crate::sph::kernel::KernelKind;

@@ -1,0 +1,224 @@
+// Jacobi-preconditioned conjugate gradient on the assembled PPE, entirely on the device.
+// The vectors x (pressure), r, z, d and q live in one buffer, n entries each. Dot products
+// are two-level and fixed in order: each workgroup reduces its 256 entries in a tree into
+// `partials`, then one workgroup sums the partials and derives the step's scalars. No float
+// atomics, so a solve gives the same bits on the same device. CPU twin: cpu::ppe::pcg.
+
+struct PcgParams {
+    n: u32,
+    groups: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> pp: PcgParams;
+@group(0) @binding(1) var<storage, read> coeff: array<f32>;
+@group(0) @binding(2) var<storage, read> neighbours: array<u32>;
+@group(0) @binding(3) var<storage, read_write> rhs: array<f32>;
+@group(0) @binding(4) var<storage, read_write> vectors: array<f32>;
+@group(0) @binding(5) var<storage, read_write> partials: array<f32>;
+@group(0) @binding(6) var<storage, read_write> scalars: array<f32>;
+
+// scalars[]: what the reductions leave for the next pass and for the host.
+const RZ: u32 = 0u;
+const DQ: u32 = 1u;
+const ALPHA: u32 = 2u;
+const BETA: u32 = 3u;
+const RR: u32 = 4u;
+const BB: u32 = 5u;
+const MEAN_B: u32 = 6u;
+const MEAN_X: u32 = 7u;
+
+const WG: u32 = 256u;
+var<workgroup> sa: array<f32, 256>;
+var<workgroup> sb: array<f32, 256>;
+var<workgroup> sc: array<f32, 256>;
+
+fn xv(i: u32) -> u32 { return i; }
+fn rv(i: u32) -> u32 { return pp.n + i; }
+fn zv(i: u32) -> u32 { return 2u * pp.n + i; }
+fn dv(i: u32) -> u32 { return 3u * pp.n + i; }
+fn qv(i: u32) -> u32 { return 4u * pp.n + i; }
+
+// Row i of A times the vector starting at `base`.
+fn row_times(i: u32, base: u32) -> f32 {
+    let row = i * (CAPACITY + 1u);
+    var acc = coeff[row] * vectors[base + i];
+    let count = neighbours[row];
+    for (var k = 0u; k < count; k++) {
+        acc += coeff[row + 1u + k] * vectors[base + neighbours[row + 1u + k]];
+    }
+    return acc;
+}
+
+fn inv_diag(i: u32) -> f32 {
+    let d = coeff[i * (CAPACITY + 1u)];
+    return select(0.0, 1.0 / d, d > 0.0);
+}
+
+// Tree-reduces sa, sb, sc within the workgroup; entry 0 holds the sums.
+fn tree(lid: u32) {
+    for (var s = WG / 2u; s > 0u; s = s / 2u) {
+        workgroupBarrier();
+        if lid < s {
+            sa[lid] += sa[lid + s];
+            sb[lid] += sb[lid + s];
+            sc[lid] += sc[lid + s];
+        }
+    }
+    workgroupBarrier();
+}
+
+fn write_partials(lid: u32, group: u32) {
+    tree(lid);
+    if lid == 0u {
+        partials[group] = sa[0];
+        partials[pp.groups + group] = sb[0];
+        partials[2u * pp.groups + group] = sc[0];
+    }
+}
+
+// Second level: one workgroup sums the partials of the three slots in a fixed order.
+fn sum_partials(lid: u32) {
+    var a = 0.0;
+    var b = 0.0;
+    var c = 0.0;
+    for (var g = lid; g < pp.groups; g += WG) {
+        a += partials[g];
+        b += partials[pp.groups + g];
+        c += partials[2u * pp.groups + g];
+    }
+    sa[lid] = a;
+    sb[lid] = b;
+    sc[lid] = c;
+    tree(lid);
+}
+
+@compute @workgroup_size(256)
+fn sums(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let i = gid.x;
+    let inside = i < pp.n;
+    sa[lid.x] = select(0.0, rhs[i], inside);
+    sb[lid.x] = select(0.0, vectors[xv(i)], inside);
+    sc[lid.x] = 0.0;
+    write_partials(lid.x, wid.x);
+}
+
+@compute @workgroup_size(256)
+fn reduce_means(@builtin(local_invocation_id) lid: vec3<u32>) {
+    sum_partials(lid.x);
+    if lid.x == 0u {
+        scalars[MEAN_B] = sa[0] / f32(pp.n);
+        scalars[MEAN_X] = sb[0] / f32(pp.n);
+    }
+}
+
+// The constants span the null space: remove the mean of b and of x.
+@compute @workgroup_size(256)
+fn remove_means(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i < pp.n {
+        rhs[i] -= scalars[MEAN_B];
+        vectors[xv(i)] -= scalars[MEAN_X];
+    }
+}
+
+// r = b - A x, z = r / diag, d = z; partials of r.z, r.r, b.b.
+@compute @workgroup_size(256)
+fn start(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let i = gid.x;
+    var rz = 0.0;
+    var rr = 0.0;
+    var bb = 0.0;
+    if i < pp.n {
+        let r = rhs[i] - row_times(i, xv(0u));
+        let z = r * inv_diag(i);
+        vectors[rv(i)] = r;
+        vectors[zv(i)] = z;
+        vectors[dv(i)] = z;
+        rz = r * z;
+        rr = r * r;
+        bb = rhs[i] * rhs[i];
+    }
+    sa[lid.x] = rz;
+    sb[lid.x] = rr;
+    sc[lid.x] = bb;
+    write_partials(lid.x, wid.x);
+}
+
+@compute @workgroup_size(256)
+fn reduce_start(@builtin(local_invocation_id) lid: vec3<u32>) {
+    sum_partials(lid.x);
+    if lid.x == 0u {
+        scalars[RZ] = sa[0];
+        scalars[RR] = sb[0];
+        scalars[BB] = sc[0];
+    }
+}
+
+// q = A d; partials of d.q.
+@compute @workgroup_size(256)
+fn matvec(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let i = gid.x;
+    var dq = 0.0;
+    if i < pp.n {
+        let q = row_times(i, dv(0u));
+        vectors[qv(i)] = q;
+        dq = vectors[dv(i)] * q;
+    }
+    sa[lid.x] = dq;
+    sb[lid.x] = 0.0;
+    sc[lid.x] = 0.0;
+    write_partials(lid.x, wid.x);
+}
+
+@compute @workgroup_size(256)
+fn reduce_alpha(@builtin(local_invocation_id) lid: vec3<u32>) {
+    sum_partials(lid.x);
+    if lid.x == 0u {
+        scalars[DQ] = sa[0];
+        scalars[ALPHA] = select(0.0, scalars[RZ] / sa[0], sa[0] != 0.0);
+    }
+}
+
+// x += alpha d, r -= alpha q, z = r / diag; partials of r.z and r.r.
+@compute @workgroup_size(256)
+fn update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let i = gid.x;
+    var rz = 0.0;
+    var rr = 0.0;
+    if i < pp.n {
+        let alpha = scalars[ALPHA];
+        vectors[xv(i)] += alpha * vectors[dv(i)];
+        let r = vectors[rv(i)] - alpha * vectors[qv(i)];
+        let z = r * inv_diag(i);
+        vectors[rv(i)] = r;
+        vectors[zv(i)] = z;
+        rz = r * z;
+        rr = r * r;
+    }
+    sa[lid.x] = rz;
+    sb[lid.x] = rr;
+    sc[lid.x] = 0.0;
+    write_partials(lid.x, wid.x);
+}
+
+@compute @workgroup_size(256)
+fn reduce_beta(@builtin(local_invocation_id) lid: vec3<u32>) {
+    sum_partials(lid.x);
+    if lid.x == 0u {
+        let rz_old = scalars[RZ];
+        scalars[BETA] = select(0.0, sa[0] / rz_old, rz_old != 0.0);
+        scalars[RZ] = sa[0];
+        scalars[RR] = sb[0];
+    }
+}
+
+// d = z + beta d.
+@compute @workgroup_size(256)
+fn direction(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i < pp.n {
+        vectors[dv(i)] = vectors[zv(i)] + scalars[BETA] * vectors[dv(i)];
+    }
+}

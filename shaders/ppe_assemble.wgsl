@@ -1,0 +1,67 @@
+// The pressure Poisson system on the neighbour lists: row i of the coefficients is laid
+// out as row i of the lists, [diagonal, coefficient of neighbour 0, ...]; each coupling is
+// a = -V_i V_j 2 W' r / (r^2 + eta^2), a ghost of mother j adds to j's slot. The
+// right-hand side overwrites the divergence in place. CPU twin: cpu::ppe::assemble.
+
+@group(0) @binding(0) var<uniform> params: StepParams;
+@group(0) @binding(1) var<storage, read> position: array<vec2<f32>>;
+@group(0) @binding(2) var<storage, read> volume: array<f32>;
+@group(0) @binding(3) var<storage, read> walls: array<Wall>;
+@group(0) @binding(4) var<storage, read> neighbours: array<u32>;
+@group(0) @binding(5) var<storage, read> ghost_start: array<u32>;
+@group(0) @binding(6) var<storage, read> ghosts: array<Ghost>;
+@group(0) @binding(7) var<storage, read_write> coeff: array<f32>;
+@group(0) @binding(8) var<storage, read_write> div_rhs: array<f32>;
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.n_total {
+        return;
+    }
+    let h = params.h;
+    let vi = volume[i];
+    let row = i * (CAPACITY + 1u);
+    let count = neighbours[row];
+    let fluid = i < params.n_fluid;
+    var diag = 0.0;
+    var b = 0.0;
+    var n = vec2<f32>(0.0);
+    if !fluid {
+        n = walls[i - params.n_fluid].normal;
+    }
+    for (var k = 0u; k < count; k++) {
+        let j = neighbours[row + 1u + k];
+        let r = min_image(position[i] - position[j], params);
+        let a = -vi * volume[j] * laplacian_weight(length(r), h);
+        coeff[row + 1u + k] = -a;
+        diag += a;
+        if !fluid {
+            // Wall row: the discrete normal derivative equals rho F . n.
+            b += a * params.rho * dot(params.force, n) * dot(r, n);
+        }
+    }
+    if fluid {
+        b -= vi * params.rho * div_rhs[i] / params.dt;
+        for (var g = ghost_start[i]; g < ghost_start[i + 1u]; g++) {
+            let gh = ghosts[g];
+            let a = -vi * volume[gh.mother] * gh.share * laplacian_weight(length(gh.offset), h);
+            let nb = walls[gh.wall - params.n_fluid].normal;
+            let d = dot(min_image(position[gh.mother] - position[gh.wall], params), nb);
+            b += a * (-2.0 * params.rho * dot(params.force, nb) * d);
+            if gh.mother == i {
+                // The particle's own mirror: p_i - p_g adds nothing.
+                continue;
+            }
+            for (var k = 0u; k < count; k++) {
+                if neighbours[row + 1u + k] == gh.mother {
+                    coeff[row + 1u + k] -= a;
+                    break;
+                }
+            }
+            diag += a;
+        }
+    }
+    coeff[row] = diag;
+    div_rhs[i] = b;
+}

@@ -1,0 +1,326 @@
+//! `shaders/ppe_assemble.wgsl` and `shaders/pcg.wgsl`: the pressure Poisson system on the
+//! device and its Jacobi-preconditioned CG. CPU twins: [`crate::cpu::ppe::assemble`] and
+//! [`crate::cpu::ppe::pcg`].
+
+use super::{Binding, bind_group, bind_group_layout, compute_pipeline, groups};
+use crate::cpu::ppe::PcgReport;
+use crate::gpu::buffers;
+use crate::gpu::context::{GpuContext, GpuError};
+use crate::gpu::state::GpuState;
+use crate::sph::kernel::KernelKind;
+use bytemuck::{Pod, Zeroable};
+
+/// `shaders/ppe_assemble.wgsl`: coefficients into `state.coeff` (rows laid out as the
+/// neighbour lists), the right-hand side over `state.divergence`.
+pub struct PpeAssemble {
+    layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl PpeAssemble {
+    pub fn new(ctx: &GpuContext, kernel: KernelKind, capacity: u32) -> PpeAssemble {
+        use Binding::*;
+        let layout = bind_group_layout(
+            ctx,
+            "ppe_assemble",
+            &[
+                Uniform, Read, Read, Read, Read, Read, Read, ReadWrite, ReadWrite,
+            ],
+        );
+        let pipeline = compute_pipeline(
+            ctx,
+            "ppe_assemble",
+            include_str!("../../../shaders/ppe_assemble.wgsl"),
+            &layout,
+            kernel,
+            capacity,
+        );
+        PpeAssemble { layout, pipeline }
+    }
+
+    pub fn bind(&self, ctx: &GpuContext, s: &GpuState) -> wgpu::BindGroup {
+        bind_group(
+            ctx,
+            "ppe_assemble",
+            &self.layout,
+            &[
+                &s.params,
+                &s.position,
+                &s.volume,
+                &s.walls,
+                &s.neighbours,
+                &s.ghost_start,
+                &s.ghosts,
+                &s.coeff,
+                &s.divergence,
+            ],
+        )
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, bind: &wgpu::BindGroup, s: &GpuState) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("ppe_assemble"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, bind, &[]);
+        pass.dispatch_workgroups(groups(s.n_total), 1, 1);
+    }
+}
+
+/// WGSL: `PcgParams` in shaders/pcg.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct PcgParams {
+    pub n: u32,
+    pub groups: u32,
+    pub pad: [u32; 2],
+}
+
+/// Indices into the scalars buffer (shaders/pcg.wgsl).
+const RR: usize = 4;
+const BB: usize = 5;
+const SCALARS: usize = 8;
+const WORKGROUP: u32 = 256;
+
+/// The solver's own buffers: the stacked vectors x, r, z, d, q, the partial sums and the
+/// scalars with their staging copy for the host's convergence check.
+pub struct PcgBuffers {
+    n: u32,
+    groups: u32,
+    params: wgpu::Buffer,
+    vectors: wgpu::Buffer,
+    partials: wgpu::Buffer,
+    scalars: wgpu::Buffer,
+    staging: wgpu::Buffer,
+}
+
+pub struct Pcg {
+    layout: wgpu::BindGroupLayout,
+    sums: wgpu::ComputePipeline,
+    reduce_means: wgpu::ComputePipeline,
+    remove_means: wgpu::ComputePipeline,
+    start: wgpu::ComputePipeline,
+    reduce_start: wgpu::ComputePipeline,
+    matvec: wgpu::ComputePipeline,
+    reduce_alpha: wgpu::ComputePipeline,
+    update: wgpu::ComputePipeline,
+    reduce_beta: wgpu::ComputePipeline,
+    direction: wgpu::ComputePipeline,
+}
+
+impl Pcg {
+    pub fn new(ctx: &GpuContext, capacity: u32) -> Pcg {
+        use Binding::*;
+        let layout = bind_group_layout(
+            ctx,
+            "pcg",
+            &[
+                Uniform, Read, Read, ReadWrite, ReadWrite, ReadWrite, ReadWrite,
+            ],
+        );
+        let source = include_str!("../../../shaders/pcg.wgsl");
+        let code = format!(
+            "{}\n{}",
+            include_str!("../../../shaders/shared/common.wgsl"),
+            source
+        );
+        let module = ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("pcg"),
+                source: wgpu::ShaderSource::Wgsl(code.into()),
+            });
+        let pipeline_layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("pcg"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+        let entry = |name: &str| {
+            ctx.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(name),
+                    layout: Some(&pipeline_layout),
+                    module: &module,
+                    entry_point: Some(name),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &[("CAPACITY", capacity as f64)],
+                        zero_initialize_workgroup_memory: false,
+                    },
+                    cache: None,
+                })
+        };
+        Pcg {
+            sums: entry("sums"),
+            reduce_means: entry("reduce_means"),
+            remove_means: entry("remove_means"),
+            start: entry("start"),
+            reduce_start: entry("reduce_start"),
+            matvec: entry("matvec"),
+            reduce_alpha: entry("reduce_alpha"),
+            update: entry("update"),
+            reduce_beta: entry("reduce_beta"),
+            direction: entry("direction"),
+            layout,
+        }
+    }
+
+    pub fn buffers(&self, ctx: &GpuContext, n: u32) -> Result<PcgBuffers, GpuError> {
+        let groups = n.div_ceil(WORKGROUP).max(1);
+        let none = wgpu::BufferUsages::empty();
+        let params = PcgParams {
+            n,
+            groups,
+            pad: [0; 2],
+        };
+        Ok(PcgBuffers {
+            n,
+            groups,
+            params: buffers::uniform(ctx, "pcg params", &params),
+            vectors: buffers::storage(ctx, "pcg vectors", &vec![0.0f32; 5 * n as usize], none)?,
+            partials: buffers::storage(
+                ctx,
+                "pcg partials",
+                &vec![0.0f32; 3 * groups as usize],
+                none,
+            )?,
+            scalars: buffers::storage(ctx, "pcg scalars", &[0.0f32; SCALARS], none)?,
+            staging: ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("pcg scalars staging"),
+                size: (SCALARS * 4) as u64,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+        })
+    }
+
+    /// Binds the system in `state` (coefficients, right-hand side) to the solver buffers.
+    pub fn bind(&self, ctx: &GpuContext, s: &GpuState, b: &PcgBuffers) -> wgpu::BindGroup {
+        bind_group(
+            ctx,
+            "pcg",
+            &self.layout,
+            &[
+                &b.params,
+                &s.coeff,
+                &s.neighbours,
+                &s.divergence,
+                &b.vectors,
+                &b.partials,
+                &b.scalars,
+            ],
+        )
+    }
+
+    fn dispatch(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        bind: &wgpu::BindGroup,
+        steps: &[(&wgpu::ComputePipeline, u32)],
+    ) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("pcg"),
+            timestamp_writes: None,
+        });
+        pass.set_bind_group(0, bind, &[]);
+        for (pipeline, groups) in steps {
+            pass.set_pipeline(pipeline);
+            pass.dispatch_workgroups(*groups, 1, 1);
+        }
+    }
+
+    fn read_scalars(
+        &self,
+        ctx: &GpuContext,
+        mut encoder: wgpu::CommandEncoder,
+        b: &PcgBuffers,
+    ) -> Result<Vec<f32>, GpuError> {
+        encoder.copy_buffer_to_buffer(&b.scalars, 0, &b.staging, 0, (SCALARS * 4) as u64);
+        ctx.queue.submit([encoder.finish()]);
+        let slice = b.staging.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        ctx.wait()?;
+        rx.recv()
+            .map_err(|e| GpuError::Lost(e.to_string()))?
+            .map_err(|e| GpuError::Lost(e.to_string()))?;
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Lost(e.to_string()))?;
+        let out: Vec<f32> = bytemuck::cast_slice(&view).to_vec();
+        drop(view);
+        b.staging.unmap();
+        Ok(out)
+    }
+
+    /// Solves for `state.pressure` (warm start from its contents), reading the residual back
+    /// every `check_every` iterations.
+    pub fn solve(
+        &self,
+        ctx: &GpuContext,
+        s: &GpuState,
+        b: &PcgBuffers,
+        bind: &wgpu::BindGroup,
+        tolerance: f64,
+        max_iterations: u32,
+        check_every: u32,
+    ) -> Result<PcgReport, GpuError> {
+        let (g, n_bytes) = (b.groups, b.n as u64 * 4);
+        let means = [
+            (&self.sums, g),
+            (&self.reduce_means, 1),
+            (&self.remove_means, g),
+        ];
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&s.pressure, 0, &b.vectors, 0, n_bytes);
+        self.dispatch(&mut encoder, bind, &means);
+        self.dispatch(
+            &mut encoder,
+            bind,
+            &[(&self.start, g), (&self.reduce_start, 1)],
+        );
+        let scalars = self.read_scalars(ctx, encoder, b)?;
+        let bb = scalars[BB] as f64;
+        let mut residual = if bb > 0.0 {
+            (scalars[RR] as f64 / bb).sqrt()
+        } else {
+            0.0
+        };
+        let mut iterations = 0u32;
+        let iteration = [
+            (&self.matvec, g),
+            (&self.reduce_alpha, 1),
+            (&self.update, g),
+            (&self.reduce_beta, 1),
+            (&self.direction, g),
+        ];
+        while bb > 0.0 && residual > tolerance && iterations < max_iterations {
+            let k = check_every.min(max_iterations - iterations).max(1);
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            for _ in 0..k {
+                self.dispatch(&mut encoder, bind, &iteration);
+            }
+            let scalars = self.read_scalars(ctx, encoder, b)?;
+            iterations += k;
+            residual = (scalars[RR] as f64 / bb).sqrt();
+            if !residual.is_finite() {
+                return Err(GpuError::Lost(format!(
+                    "the PCG residual became {residual} after {iterations} iterations"
+                )));
+            }
+        }
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        self.dispatch(&mut encoder, bind, &means);
+        encoder.copy_buffer_to_buffer(&b.vectors, 0, &s.pressure, 0, n_bytes);
+        ctx.queue.submit([encoder.finish()]);
+        Ok(PcgReport {
+            iterations,
+            relative_residual: residual,
+            converged: residual <= tolerance,
+        })
+    }
+}

@@ -1,0 +1,102 @@
+//! On the GPU, the assembled pressure Poisson system equals its CPU twin's entry by entry,
+//! and Jacobi-PCG in compute shaders solves it to faer's sparse Cholesky within 1e-4
+//! relative.
+
+mod common;
+
+use tangent::cpu::CpuSolver;
+use tangent::cpu::ppe::{assemble, cholesky_solve};
+use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
+use tangent::gpu::buffers;
+use tangent::gpu::passes::{Pcg, PpeAssemble};
+use tangent::gpu::state::{GpuState, Scales};
+
+#[test]
+fn assembly_and_pcg_match_the_cpu() {
+    let Some(ctx) = common::gpu("assembly_and_pcg_match_the_cpu") else {
+        return;
+    };
+    let mut solver = CpuSolver::new(common::cavity(&[
+        "resolution.particles=31",
+        "fluid.body_force=[1e-6, -2e-6]",
+    ]));
+    for _ in 0..20 {
+        solver.step().unwrap();
+    }
+    let (nl, gl) = solver.neighbourhood().unwrap();
+    let s = &solver.scene;
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
+    let dt = solver.next_dt();
+    let v_star = viscous(&nb, s.nu(), s.body_force, dt);
+    let div = divergence(&nb, &v_star);
+    let sys = assemble(&nb, &div, dt, s.density, s.body_force);
+    let exact = cholesky_solve(&sys.matrix, &sys.rhs).unwrap();
+
+    let scales = Scales::of(s);
+    let (l, u) = (scales.length, scales.speed);
+    let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
+    state.write_scalar(&ctx, &state.divergence, &div, u / l);
+    let assembly = PpeAssemble::new(&ctx, s.kernel.kind, state.capacity);
+    let bind = assembly.bind(&ctx, &state);
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    assembly.record(&mut encoder, &bind, &state);
+    ctx.queue.submit([encoder.finish()]);
+
+    // The couplings V_i V_j k(r) are dimensionless; the right-hand side scales with rho U^2.
+    let cap = state.capacity as usize;
+    let coeff: Vec<f32> =
+        buffers::read(&ctx, &state.coeff, solver.particles.len() * (cap + 1)).unwrap();
+    let largest = sys.matrix.val().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut worst = 0.0f64;
+    for i in 0..solver.particles.len() {
+        let row = &coeff[i * (cap + 1)..(i + 1) * (cap + 1)];
+        worst = worst.max((row[0] as f64 - sys.matrix.get(i, i)).abs());
+        for (k, &j) in nl.of(i).iter().enumerate() {
+            worst = worst.max((row[k + 1] as f64 - sys.matrix.get(i, j as usize)).abs());
+        }
+    }
+    eprintln!(
+        "assembly: worst coefficient difference {:.2e} of the largest",
+        worst / largest
+    );
+    assert!(worst < 1e-5 * largest);
+    let rhs_scale = s.density * u * u;
+    let rhs = state
+        .read_scalar(&ctx, &state.divergence, rhs_scale)
+        .unwrap();
+    let rhs_largest = sys.rhs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let rhs_worst = rhs
+        .iter()
+        .zip(&sys.rhs)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "assembly: worst right-hand side difference {:.2e} of the largest",
+        rhs_worst / rhs_largest
+    );
+    assert!(rhs_worst < 1e-4 * rhs_largest);
+
+    let pcg = Pcg::new(&ctx, state.capacity);
+    let bufs = pcg.buffers(&ctx, state.n_total).unwrap();
+    let bind = pcg.bind(&ctx, &state, &bufs);
+    let report = pcg
+        .solve(&ctx, &state, &bufs, &bind, 1e-5, 5000, 10)
+        .unwrap();
+    assert!(report.converged, "{report:?}");
+    let p = state
+        .read_scalar(&ctx, &state.pressure, s.density * u * u)
+        .unwrap();
+    let norm = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let err = p
+        .iter()
+        .zip(&exact)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt()
+        / norm;
+    eprintln!(
+        "pcg: {} iterations, residual {:.1e}, relative difference from Cholesky {err:.2e}",
+        report.iterations, report.relative_residual
+    );
+    assert!(err < 1e-4, "{err}");
+}
