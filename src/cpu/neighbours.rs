@@ -19,29 +19,38 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// Bins `positions` into cells of side at least `radius`.
-    pub fn build(domain: &Domain, radius: f64, positions: &[DVec2]) -> CellGrid {
-        // One cell of margin around a non-periodic box holds particles sitting on or just
-        // beyond it (wall particles, a particle the guard is about to put back).
+    /// The grid for a domain and radius: lower corner of cell (0, 0), cell side, cells per
+    /// axis. Periodic axes hold a whole number of cells; a non-periodic axis has a margin of
+    /// more than one cell on each side for particles on or just beyond the box (wall particles, a
+    /// particle the guard is about to put back). The GPU search uses the same layout.
+    pub fn layout(domain: &Domain, radius: f64) -> (DVec2, f64, [usize; 2]) {
         let size = domain.size();
         let mut dims = [0usize; 2];
         let mut cell = radius;
         for axis in 0..2 {
             if domain.periodic[axis] {
                 let n = (size[axis] / radius).floor().max(1.0) as usize;
-                dims[axis] = n;
                 cell = cell.max(size[axis] / n as f64);
             }
         }
+        // Cell faces sit half a cell off the lattice min + k dx, so that no particle of an
+        // initial lattice lies on one (where f32 and f64 could bin it differently).
         let mut origin = domain.min;
         for axis in 0..2 {
             if domain.periodic[axis] {
+                origin[axis] -= 0.5 * cell;
                 dims[axis] = (size[axis] / cell).round().max(1.0) as usize;
             } else {
-                origin[axis] -= cell;
+                origin[axis] -= 1.5 * cell;
                 dims[axis] = (size[axis] / cell).ceil() as usize + 3;
             }
         }
+        (origin, cell, dims)
+    }
+
+    /// Bins `positions` into cells of side at least `radius`.
+    pub fn build(domain: &Domain, radius: f64, positions: &[DVec2]) -> CellGrid {
+        let (origin, cell, dims) = Self::layout(domain, radius);
         let mut grid = CellGrid {
             origin,
             cell,
@@ -63,6 +72,25 @@ impl CellGrid {
             fill[*k as usize] += 1;
         }
         grid
+    }
+
+    /// Lower corner of cell (0, 0) (one cell outside a non-periodic box).
+    pub fn origin(&self) -> DVec2 {
+        self.origin
+    }
+    pub fn cell(&self) -> f64 {
+        self.cell
+    }
+    pub fn dims(&self) -> [usize; 2] {
+        self.dims
+    }
+    /// Particles sorted by cell, each cell's in index order.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+    /// `start()[c]..start()[c + 1]` indexes `order()` for cell c.
+    pub fn start(&self) -> &[u32] {
+        &self.start
     }
 
     fn coord(&self, p: DVec2) -> [isize; 2] {

@@ -1,9 +1,11 @@
 //! One struct per shader. A pass owns its pipeline and an explicit bind group layout and
 //! records into the caller's encoder; the stepper decides when to submit.
 
+mod neighbours;
 mod particle_sum;
 mod ppe;
 
+pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgParams, PpeAssemble};
 

@@ -1,0 +1,292 @@
+//! `shaders/neighbours.wgsl` with `shaders/scan.wgsl`: the cell sort and the neighbour
+//! lists on the device. CPU twins: [`crate::cpu::neighbours::CellGrid`] and
+//! [`crate::cpu::neighbours::NeighbourLists`].
+
+use super::{Binding, bind_group, bind_group_layout};
+use crate::cpu::neighbours::CellGrid;
+use crate::gpu::buffers;
+use crate::gpu::context::{GpuContext, GpuError};
+use crate::gpu::state::{GpuState, Scales};
+use crate::scene::Scene;
+use bytemuck::{Pod, Zeroable};
+
+/// WGSL: `GridParams` in shaders/neighbours.wgsl, in the device's scaled units.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GridParams {
+    pub origin: [f32; 2],
+    pub inv_cell: f32,
+    pub support: f32,
+    pub dims: [u32; 2],
+    pub periodic: [u32; 2],
+    pub size: [f32; 2],
+    pub n: u32,
+    pub cells: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+struct ScanParams {
+    n: u32,
+    pad: [u32; 3],
+}
+
+const WORKGROUP: u32 = 256;
+
+/// Multi-level exclusive scan of a u32 buffer (`shaders/scan.wgsl`): levels of 256, so
+/// three levels cover 16M entries.
+pub struct PrefixScan {
+    scan_blocks: wgpu::ComputePipeline,
+    add_offsets: wgpu::ComputePipeline,
+    /// Per level: (params, totals buffer, entries at this level, bind group).
+    levels: Vec<(wgpu::Buffer, wgpu::Buffer, u32, wgpu::BindGroup)>,
+}
+
+fn pipelines(
+    ctx: &GpuContext,
+    label: &str,
+    source: &str,
+    layout: &wgpu::BindGroupLayout,
+    entries: &[&str],
+    capacity: u32,
+) -> Vec<wgpu::ComputePipeline> {
+    let code = format!(
+        "{}\n{}",
+        include_str!("../../../shaders/shared/common.wgsl"),
+        source
+    );
+    let module = ctx
+        .device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(code.into()),
+        });
+    let pipeline_layout = ctx
+        .device
+        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(layout)],
+            immediate_size: 0,
+        });
+    entries
+        .iter()
+        .map(|name| {
+            ctx.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(name),
+                    layout: Some(&pipeline_layout),
+                    module: &module,
+                    entry_point: Some(name),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &[("CAPACITY", capacity as f64)],
+                        zero_initialize_workgroup_memory: false,
+                    },
+                    cache: None,
+                })
+        })
+        .collect()
+}
+
+impl PrefixScan {
+    /// A scan of the first `n` entries of `data`, in place.
+    pub fn new(ctx: &GpuContext, data: &wgpu::Buffer, n: u32) -> Result<PrefixScan, GpuError> {
+        use Binding::*;
+        let layout = bind_group_layout(ctx, "scan", &[Uniform, ReadWrite, ReadWrite]);
+        let mut p = pipelines(
+            ctx,
+            "scan",
+            include_str!("../../../shaders/scan.wgsl"),
+            &layout,
+            &["scan_blocks", "add_offsets"],
+            1,
+        );
+        let add_offsets = p.pop().expect("two entry points");
+        let scan_blocks = p.pop().expect("two entry points");
+        let mut levels: Vec<(wgpu::Buffer, wgpu::Buffer, u32, wgpu::BindGroup)> = Vec::new();
+        let mut len = n;
+        loop {
+            let blocks = len.div_ceil(WORKGROUP).max(1);
+            let params = buffers::uniform(
+                ctx,
+                "scan params",
+                &ScanParams {
+                    n: len,
+                    pad: [0; 3],
+                },
+            );
+            let totals = buffers::storage(
+                ctx,
+                "scan totals",
+                &vec![0u32; blocks as usize],
+                wgpu::BufferUsages::empty(),
+            )?;
+            let source = levels.last().map(|l| &l.1).unwrap_or(data);
+            let bind = bind_group(ctx, "scan", &layout, &[&params, source, &totals]);
+            levels.push((params, totals, len, bind));
+            if blocks == 1 {
+                break;
+            }
+            len = blocks;
+        }
+        Ok(PrefixScan {
+            scan_blocks,
+            add_offsets,
+            levels,
+        })
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("scan"),
+            timestamp_writes: None,
+        });
+        for (_, _, len, bind) in &self.levels {
+            pass.set_pipeline(&self.scan_blocks);
+            pass.set_bind_group(0, bind, &[]);
+            pass.dispatch_workgroups(len.div_ceil(WORKGROUP).max(1), 1, 1);
+        }
+        // Level l's blocks get the scanned totals of level l + 1; the top level is one block.
+        for (_, _, len, bind) in self.levels.iter().rev().skip(1) {
+            pass.set_pipeline(&self.add_offsets);
+            pass.set_bind_group(0, bind, &[]);
+            pass.dispatch_workgroups(len.div_ceil(WORKGROUP).max(1), 1, 1);
+        }
+    }
+}
+
+/// The device's cell sort and neighbour lists, writing `state.neighbours`.
+pub struct NeighbourSearch {
+    pub params: GridParams,
+    cell_keys: wgpu::ComputePipeline,
+    scatter: wgpu::ComputePipeline,
+    sort_cells: wgpu::ComputePipeline,
+    build_lists: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    scan: PrefixScan,
+    pub keys: wgpu::Buffer,
+    pub cell_start: wgpu::Buffer,
+    pub cursor: wgpu::Buffer,
+    pub order: wgpu::Buffer,
+    pub overflow: wgpu::Buffer,
+}
+
+impl NeighbourSearch {
+    pub fn new(
+        ctx: &GpuContext,
+        scene: &Scene,
+        state: &GpuState,
+    ) -> Result<NeighbourSearch, GpuError> {
+        use Binding::*;
+        let s = Scales::of(scene);
+        let support = scene.kernel.support();
+        let (origin, cell, dims) = CellGrid::layout(&scene.domain, support);
+        let cells = (dims[0] * dims[1]) as u32;
+        let size = scene.domain.size() / s.length;
+        let params = GridParams {
+            origin: [
+                ((origin.x - s.origin.x) / s.length) as f32,
+                ((origin.y - s.origin.y) / s.length) as f32,
+            ],
+            inv_cell: (s.length / cell) as f32,
+            support: (support / s.length) as f32,
+            dims: [dims[0] as u32, dims[1] as u32],
+            periodic: [
+                scene.domain.periodic[0] as u32,
+                scene.domain.periodic[1] as u32,
+            ],
+            size: [size.x as f32, size.y as f32],
+            n: state.n_total,
+            cells,
+        };
+        let layout = bind_group_layout(
+            ctx,
+            "neighbours",
+            &[
+                Uniform, Read, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite,
+            ],
+        );
+        let mut p = pipelines(
+            ctx,
+            "neighbours",
+            include_str!("../../../shaders/neighbours.wgsl"),
+            &layout,
+            &["cell_keys", "scatter", "sort_cells", "build_lists"],
+            state.capacity,
+        );
+        let build_lists = p.pop().expect("entry");
+        let sort_cells = p.pop().expect("entry");
+        let scatter = p.pop().expect("entry");
+        let cell_keys = p.pop().expect("entry");
+        let none = wgpu::BufferUsages::empty();
+        let n = state.n_total as usize;
+        let uniform = buffers::uniform(ctx, "grid params", &params);
+        let keys = buffers::storage(ctx, "keys", &vec![0u32; n], none)?;
+        let cell_start = buffers::storage(ctx, "cell_start", &vec![0u32; cells as usize], none)?;
+        let cursor = buffers::storage(ctx, "cursor", &vec![0u32; cells as usize], none)?;
+        let order = buffers::storage(ctx, "order", &vec![0u32; n], none)?;
+        let overflow = buffers::storage(ctx, "overflow", &[0u32], none)?;
+        let bind = bind_group(
+            ctx,
+            "neighbours",
+            &layout,
+            &[
+                &uniform,
+                &state.position,
+                &keys,
+                &cell_start,
+                &cursor,
+                &order,
+                &state.neighbours,
+                &overflow,
+            ],
+        );
+        let scan = PrefixScan::new(ctx, &cell_start, cells)?;
+        Ok(NeighbourSearch {
+            params,
+            cell_keys,
+            scatter,
+            sort_cells,
+            build_lists,
+            bind,
+            scan,
+            keys,
+            cell_start,
+            cursor,
+            order,
+            overflow,
+        })
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.clear_buffer(&self.cell_start, 0, None);
+        encoder.clear_buffer(&self.cursor, 0, None);
+        encoder.clear_buffer(&self.overflow, 0, None);
+        let (n, cells) = (self.params.n, self.params.cells);
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("cell_keys"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.set_pipeline(&self.cell_keys);
+            pass.dispatch_workgroups(n.div_ceil(WORKGROUP).max(1), 1, 1);
+        }
+        self.scan.record(encoder);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("neighbour lists"),
+            timestamp_writes: None,
+        });
+        pass.set_bind_group(0, &self.bind, &[]);
+        pass.set_pipeline(&self.scatter);
+        pass.dispatch_workgroups(n.div_ceil(WORKGROUP).max(1), 1, 1);
+        pass.set_pipeline(&self.sort_cells);
+        pass.dispatch_workgroups(cells.div_ceil(WORKGROUP).max(1), 1, 1);
+        pass.set_pipeline(&self.build_lists);
+        pass.dispatch_workgroups(n.div_ceil(64).max(1), 1, 1);
+    }
+
+    /// The largest neighbour count found beyond the capacity in the last search (0: none).
+    pub fn overflow(&self, ctx: &GpuContext) -> Result<u32, GpuError> {
+        Ok(buffers::read::<u32>(ctx, &self.overflow, 1)?[0])
+    }
+}

@@ -1,0 +1,140 @@
+//! The GPU cell sort equals the CPU's stable counting sort bit for bit, and the GPU
+//! neighbour lists equal the CPU's except for pairs within f32 round-off of the support
+//! radius (which carry no kernel weight).
+
+mod common;
+
+use glam::DVec2;
+use tangent::Particles;
+use tangent::cpu::ghosts::mbt_ghosts;
+use tangent::cpu::neighbours::{CellGrid, NeighbourLists};
+use tangent::gpu::buffers;
+use tangent::gpu::passes::NeighbourSearch;
+use tangent::gpu::state::GpuState;
+
+/// The cavity with its fluid moved off the lattice by up to 0.3 dx (seeded).
+fn seeded(scene: &tangent::Scene) -> Particles {
+    let mut p = Particles::for_scene(scene);
+    let mut s = 2024u64;
+    let mut rand = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for x in &mut p.position[..p.n_fluid] {
+        *x += DVec2::new(rand(), rand()) * 0.6 * scene.dx;
+    }
+    p
+}
+
+#[test]
+fn sort_and_lists_match_the_cpu() {
+    let Some(ctx) = common::gpu("sort_and_lists_match_the_cpu") else {
+        return;
+    };
+    let scene = common::cavity(&["resolution.particles=41"]);
+    let p = seeded(&scene);
+    let support = scene.kernel.support();
+    let grid = CellGrid::build(&scene.domain, support, &p.position);
+    let cap = NeighbourLists::capacity_for(support / scene.dx);
+    let nl = NeighbourLists::build(&scene.domain, support, &p.position, cap).unwrap();
+    let gl = mbt_ghosts(&p, &nl, &scene.domain, support);
+    let state = GpuState::upload(&ctx, &scene, &p, &nl, &gl, 1.0).unwrap();
+    let search = NeighbourSearch::new(&ctx, &scene, &state).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    encoder.clear_buffer(&state.neighbours, 0, None);
+    search.record(&mut encoder);
+    ctx.queue.submit([encoder.finish()]);
+
+    let order: Vec<u32> = buffers::read(&ctx, &search.order, p.len()).unwrap();
+    assert_eq!(order, grid.order(), "cell order");
+    let cells = grid.start().len() - 1;
+    let start: Vec<u32> = buffers::read(&ctx, &search.cell_start, cells).unwrap();
+    assert_eq!(start, grid.start()[..cells], "cell starts");
+    assert_eq!(search.overflow(&ctx).unwrap(), 0);
+
+    let rows: Vec<u32> = buffers::read(&ctx, &state.neighbours, p.len() * (cap + 1)).unwrap();
+    let mut borderline = 0;
+    for i in 0..p.len() {
+        let row = &rows[i * (cap + 1)..(i + 1) * (cap + 1)];
+        let gpu = &row[1..=row[0] as usize];
+        let cpu = nl.of(i);
+        if gpu != cpu {
+            // Only pairs at the support radius, to f32 round-off, may differ.
+            for j in gpu
+                .iter()
+                .filter(|j| !cpu.contains(j))
+                .chain(cpu.iter().filter(|j| !gpu.contains(j)))
+            {
+                let r = scene
+                    .domain
+                    .min_image(p.position[i] - p.position[*j as usize])
+                    .length();
+                assert!(
+                    (r / support - 1.0).abs() < 2e-5,
+                    "particle {i}: neighbour {j} at r = {} support",
+                    r / support
+                );
+                borderline += 1;
+            }
+        }
+    }
+    eprintln!(
+        "neighbour lists: {} rows equal but for {borderline} pairs at the support radius",
+        p.len()
+    );
+}
+
+#[test]
+fn overflow_is_reported() {
+    let Some(ctx) = common::gpu("overflow_is_reported") else {
+        return;
+    };
+    let scene = common::cavity(&["resolution.particles=41"]);
+    let mut p = Particles::for_scene(&scene);
+    let support = scene.kernel.support();
+    let cap = NeighbourLists::capacity_for(support / scene.dx);
+    let nl = NeighbourLists::build(&scene.domain, support, &p.position, cap).unwrap();
+    let gl = mbt_ghosts(&p, &nl, &scene.domain, support);
+    // Crowd 100 fluid particles onto one spot after the upload's lists were made.
+    for x in &mut p.position[..100] {
+        *x = DVec2::splat(0.05);
+    }
+    let state = GpuState::upload(&ctx, &scene, &p, &nl, &gl, 1.0).unwrap();
+    let search = NeighbourSearch::new(&ctx, &scene, &state).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    search.record(&mut encoder);
+    ctx.queue.submit([encoder.finish()]);
+    assert!(search.overflow(&ctx).unwrap() > cap as u32);
+}
+
+#[test]
+fn multi_level_scan_equals_the_sequential_prefix_sum() {
+    let Some(ctx) = common::gpu("multi_level_scan_equals_the_sequential_prefix_sum") else {
+        return;
+    };
+    // 3 levels: 70001 entries -> 274 block totals -> 2 -> 1.
+    let mut s = 7u64;
+    let data: Vec<u32> = (0..70_001)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 33) % 20) as u32
+        })
+        .collect();
+    let buffer = buffers::storage(&ctx, "scan test", &data, wgpu::BufferUsages::empty()).unwrap();
+    let scan = tangent::gpu::passes::PrefixScan::new(&ctx, &buffer, data.len() as u32).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    scan.record(&mut encoder);
+    ctx.queue.submit([encoder.finish()]);
+    let got: Vec<u32> = buffers::read(&ctx, &buffer, data.len()).unwrap();
+    let mut want = Vec::with_capacity(data.len());
+    let mut acc = 0u32;
+    for v in &data {
+        want.push(acc);
+        acc += v;
+    }
+    assert_eq!(got, want);
+}
