@@ -36,6 +36,10 @@ override CAPACITY: u32 = 64u;
 
 const PI: f32 = 3.14159265358979;
 
+fn kernel_support(h: f32) -> f32 {
+    return select(2.0, 3.0, KERNEL == 0u) * h;
+}
+
 fn kernel_sigma(h: f32) -> f32 {
     switch KERNEL {
         case 1u: { return 10.0 / (7.0 * PI * h * h); }

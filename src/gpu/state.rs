@@ -52,6 +52,14 @@ pub struct GpuState {
     pub coeff: wgpu::Buffer,
 }
 
+/// The ghost buffer holds twice the ghosts of the first state and then some: the GPU
+/// ghost pass reports an overflow rather than dropping any.
+fn with_room(mut ghosts: Vec<GpuGhost>) -> Vec<GpuGhost> {
+    let room = 2 * ghosts.len() + 1024;
+    ghosts.resize(room, GpuGhost::default());
+    ghosts
+}
+
 fn f2(v: DVec2) -> [f32; 2] {
     [v.x as f32, v.y as f32]
 }
@@ -141,7 +149,7 @@ impl GpuState {
             walls: buffers::storage(ctx, "walls", &walls, none)?,
             neighbours: buffers::storage(ctx, "neighbours", &rows, none)?,
             ghost_start: buffers::storage(ctx, "ghost_start", &gl.start, none)?,
-            ghosts: buffers::storage(ctx, "ghosts", &ghosts, none)?,
+            ghosts: buffers::storage(ctx, "ghosts", &with_room(ghosts), none)?,
             v_star: buffers::storage(ctx, "v_star", &velocity, none)?,
             pressure: buffers::storage(ctx, "pressure", &pressure, none)?,
             divergence: buffers::storage(ctx, "divergence", &vec![0.0f32; p.len()], none)?,

@@ -1,10 +1,12 @@
 //! One struct per shader. A pass owns its pipeline and an explicit bind group layout and
 //! records into the caller's encoder; the stepper decides when to submit.
 
+mod ghosts;
 mod neighbours;
 mod particle_sum;
 mod ppe;
 
+pub use ghosts::MbtGhosts;
 pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgParams, PpeAssemble};
@@ -78,11 +80,6 @@ pub(crate) fn compute_pipeline(
             bind_group_layouts: &[Some(layout)],
             immediate_size: 0,
         });
-    let kernel_id = match kernel {
-        KernelKind::QuinticSpline => 0.0,
-        KernelKind::CubicSpline => 1.0,
-        KernelKind::WendlandC2 => 2.0,
-    };
     ctx.device
         .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(label),
@@ -90,11 +87,59 @@ pub(crate) fn compute_pipeline(
             module: &module,
             entry_point: Some("main"),
             compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &[("KERNEL", kernel_id), ("CAPACITY", capacity as f64)],
+                constants: &[("KERNEL", kernel_id(kernel)), ("CAPACITY", capacity as f64)],
                 zero_initialize_workgroup_memory: false,
             },
             cache: None,
         })
+}
+
+/// Pipelines for several entry points of one shader (shared WGSL prepended), with the
+/// neighbour capacity as an `override` constant.
+pub(crate) fn pipelines(
+    ctx: &GpuContext,
+    label: &str,
+    source: &str,
+    layout: &wgpu::BindGroupLayout,
+    entries: &[&str],
+    capacity: u32,
+    kernel: KernelKind,
+) -> Vec<wgpu::ComputePipeline> {
+    let code = format!(
+        "{}\n{}",
+        include_str!("../../../shaders/shared/common.wgsl"),
+        source
+    );
+    let module = ctx
+        .device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(code.into()),
+        });
+    let pipeline_layout = ctx
+        .device
+        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(layout)],
+            immediate_size: 0,
+        });
+    entries
+        .iter()
+        .map(|name| {
+            ctx.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(name),
+                    layout: Some(&pipeline_layout),
+                    module: &module,
+                    entry_point: Some(name),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &[("KERNEL", kernel_id(kernel)), ("CAPACITY", capacity as f64)],
+                        zero_initialize_workgroup_memory: false,
+                    },
+                    cache: None,
+                })
+        })
+        .collect()
 }
 
 pub(crate) fn bind_group(
@@ -116,6 +161,15 @@ pub(crate) fn bind_group(
         layout,
         entries: &entries,
     })
+}
+
+/// The KERNEL override of shaders/shared/common.wgsl.
+fn kernel_id(kernel: KernelKind) -> f64 {
+    match kernel {
+        KernelKind::QuinticSpline => 0.0,
+        KernelKind::CubicSpline => 1.0,
+        KernelKind::WendlandC2 => 2.0,
+    }
 }
 
 /// Workgroups of 64 to cover `n` invocations.

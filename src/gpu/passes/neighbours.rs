@@ -2,12 +2,13 @@
 //! lists on the device. CPU twins: [`crate::cpu::neighbours::CellGrid`] and
 //! [`crate::cpu::neighbours::NeighbourLists`].
 
-use super::{Binding, bind_group, bind_group_layout};
+use super::{Binding, bind_group, bind_group_layout, pipelines};
 use crate::cpu::neighbours::CellGrid;
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::{GpuState, Scales};
 use crate::scene::Scene;
+use crate::sph::kernel::KernelKind;
 use bytemuck::{Pod, Zeroable};
 
 /// WGSL: `GridParams` in shaders/neighbours.wgsl, in the device's scaled units.
@@ -42,51 +43,6 @@ pub struct PrefixScan {
     levels: Vec<(wgpu::Buffer, wgpu::Buffer, u32, wgpu::BindGroup)>,
 }
 
-fn pipelines(
-    ctx: &GpuContext,
-    label: &str,
-    source: &str,
-    layout: &wgpu::BindGroupLayout,
-    entries: &[&str],
-    capacity: u32,
-) -> Vec<wgpu::ComputePipeline> {
-    let code = format!(
-        "{}\n{}",
-        include_str!("../../../shaders/shared/common.wgsl"),
-        source
-    );
-    let module = ctx
-        .device
-        .create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(code.into()),
-        });
-    let pipeline_layout = ctx
-        .device
-        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some(label),
-            bind_group_layouts: &[Some(layout)],
-            immediate_size: 0,
-        });
-    entries
-        .iter()
-        .map(|name| {
-            ctx.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(name),
-                    layout: Some(&pipeline_layout),
-                    module: &module,
-                    entry_point: Some(name),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &[("CAPACITY", capacity as f64)],
-                        zero_initialize_workgroup_memory: false,
-                    },
-                    cache: None,
-                })
-        })
-        .collect()
-}
-
 impl PrefixScan {
     /// A scan of the first `n` entries of `data`, in place.
     pub fn new(ctx: &GpuContext, data: &wgpu::Buffer, n: u32) -> Result<PrefixScan, GpuError> {
@@ -99,6 +55,7 @@ impl PrefixScan {
             &layout,
             &["scan_blocks", "add_offsets"],
             1,
+            KernelKind::QuinticSpline,
         );
         let add_offsets = p.pop().expect("two entry points");
         let scan_blocks = p.pop().expect("two entry points");
@@ -212,6 +169,7 @@ impl NeighbourSearch {
             &layout,
             &["cell_keys", "scatter", "sort_cells", "build_lists"],
             state.capacity,
+            scene.kernel.kind,
         );
         let build_lists = p.pop().expect("entry");
         let sort_cells = p.pop().expect("entry");

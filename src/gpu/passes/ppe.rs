@@ -2,7 +2,7 @@
 //! device and its Jacobi-preconditioned CG. CPU twins: [`crate::cpu::ppe::assemble`] and
 //! [`crate::cpu::ppe::pcg`].
 
-use super::{Binding, bind_group, bind_group_layout, compute_pipeline, groups};
+use super::{Binding, bind_group, bind_group_layout, compute_pipeline, groups, pipelines};
 use crate::cpu::ppe::PcgReport;
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
@@ -119,50 +119,41 @@ impl Pcg {
                 Uniform, Read, Read, ReadWrite, ReadWrite, ReadWrite, ReadWrite,
             ],
         );
-        let source = include_str!("../../../shaders/pcg.wgsl");
-        let code = format!(
-            "{}\n{}",
-            include_str!("../../../shaders/shared/common.wgsl"),
-            source
-        );
-        let module = ctx
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("pcg"),
-                source: wgpu::ShaderSource::Wgsl(code.into()),
-            });
-        let pipeline_layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("pcg"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-        let entry = |name: &str| {
-            ctx.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(name),
-                    layout: Some(&pipeline_layout),
-                    module: &module,
-                    entry_point: Some(name),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &[("CAPACITY", capacity as f64)],
-                        zero_initialize_workgroup_memory: false,
-                    },
-                    cache: None,
-                })
-        };
+        let names = [
+            "sums",
+            "reduce_means",
+            "remove_means",
+            "start",
+            "reduce_start",
+            "matvec",
+            "reduce_alpha",
+            "update",
+            "reduce_beta",
+            "direction",
+        ];
+        // The kernel family does not enter the solve.
+        let mut p = pipelines(
+            ctx,
+            "pcg",
+            include_str!("../../../shaders/pcg.wgsl"),
+            &layout,
+            &names,
+            capacity,
+            KernelKind::QuinticSpline,
+        )
+        .into_iter();
+        let mut next = || p.next().expect("one pipeline per entry point");
         Pcg {
-            sums: entry("sums"),
-            reduce_means: entry("reduce_means"),
-            remove_means: entry("remove_means"),
-            start: entry("start"),
-            reduce_start: entry("reduce_start"),
-            matvec: entry("matvec"),
-            reduce_alpha: entry("reduce_alpha"),
-            update: entry("update"),
-            reduce_beta: entry("reduce_beta"),
-            direction: entry("direction"),
+            sums: next(),
+            reduce_means: next(),
+            remove_means: next(),
+            start: next(),
+            reduce_start: next(),
+            matvec: next(),
+            reduce_alpha: next(),
+            update: next(),
+            reduce_beta: next(),
+            direction: next(),
             layout,
         }
     }

@@ -1,0 +1,94 @@
+//! `shaders/mbt_ghosts.wgsl`: the MBT ghosts on the device, compacted by a prefix scan of
+//! the counts. CPU twin: [`crate::cpu::ghosts::mbt_ghosts`].
+
+use super::{Binding, PrefixScan, bind_group, bind_group_layout, groups, pipelines};
+use crate::gpu::buffers;
+use crate::gpu::context::{GpuContext, GpuError};
+use crate::gpu::state::GpuState;
+use crate::sph::kernel::KernelKind;
+
+pub struct MbtGhosts {
+    count: wgpu::ComputePipeline,
+    fill: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    scan: PrefixScan,
+    n_fluid: u32,
+    pub overflow: wgpu::Buffer,
+}
+
+impl MbtGhosts {
+    pub fn new(
+        ctx: &GpuContext,
+        kernel: KernelKind,
+        state: &GpuState,
+    ) -> Result<MbtGhosts, GpuError> {
+        use Binding::*;
+        let layout = bind_group_layout(
+            ctx,
+            "mbt_ghosts",
+            &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, ReadWrite],
+        );
+        let mut p = pipelines(
+            ctx,
+            "mbt_ghosts",
+            include_str!("../../../shaders/mbt_ghosts.wgsl"),
+            &layout,
+            &["count_ghosts", "fill_ghosts"],
+            state.capacity,
+            kernel,
+        );
+        let fill = p.pop().expect("entry");
+        let count = p.pop().expect("entry");
+        let overflow =
+            buffers::storage(ctx, "ghost overflow", &[0u32], wgpu::BufferUsages::empty())?;
+        let bind = bind_group(
+            ctx,
+            "mbt_ghosts",
+            &layout,
+            &[
+                &state.params,
+                &state.position,
+                &state.walls,
+                &state.neighbours,
+                &state.ghost_start,
+                &state.ghosts,
+                &overflow,
+            ],
+        );
+        let scan = PrefixScan::new(ctx, &state.ghost_start, state.n_fluid + 1)?;
+        Ok(MbtGhosts {
+            count,
+            fill,
+            bind,
+            scan,
+            n_fluid: state.n_fluid,
+            overflow,
+        })
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.clear_buffer(&self.overflow, 0, None);
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("count_ghosts"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.set_pipeline(&self.count);
+            pass.dispatch_workgroups(groups(self.n_fluid + 1), 1, 1);
+        }
+        self.scan.record(encoder);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("fill_ghosts"),
+            timestamp_writes: None,
+        });
+        pass.set_bind_group(0, &self.bind, &[]);
+        pass.set_pipeline(&self.fill);
+        pass.dispatch_workgroups(groups(self.n_fluid), 1, 1);
+    }
+
+    /// Ghosts needed beyond the buffer in the last pass (0: none).
+    pub fn overflow(&self, ctx: &GpuContext) -> Result<u32, GpuError> {
+        Ok(buffers::read::<u32>(ctx, &self.overflow, 1)?[0])
+    }
+}

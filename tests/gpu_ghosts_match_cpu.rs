@@ -1,0 +1,62 @@
+//! The GPU MBT ghost pass creates the ghosts of the CPU rule: the same count per fluid
+//! particle, the same mothers, wall particles and shares in the same order, and offsets to
+//! f32 accuracy, on the lattice and on a disordered cavity.
+
+mod common;
+
+use glam::DVec2;
+use tangent::Particles;
+use tangent::cpu::ghosts::mbt_ghosts;
+use tangent::cpu::neighbours::NeighbourLists;
+use tangent::gpu::buffers::{self, GpuGhost};
+use tangent::gpu::passes::MbtGhosts;
+use tangent::gpu::state::GpuState;
+
+fn compare(ctx: &tangent::gpu::GpuContext, scene: &tangent::Scene, p: &Particles) {
+    let support = scene.kernel.support();
+    let cap = NeighbourLists::capacity_for(support / scene.dx);
+    let nl = NeighbourLists::build(&scene.domain, support, &p.position, cap).unwrap();
+    let gl = mbt_ghosts(p, &nl, &scene.domain, support);
+    let state = GpuState::upload(ctx, scene, p, &nl, &gl, 1.0).unwrap();
+    let pass = MbtGhosts::new(ctx, scene.kernel.kind, &state).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    encoder.clear_buffer(&state.ghosts, 0, None);
+    pass.record(&mut encoder);
+    ctx.queue.submit([encoder.finish()]);
+    assert_eq!(pass.overflow(ctx).unwrap(), 0);
+    let start: Vec<u32> = buffers::read(ctx, &state.ghost_start, p.n_fluid + 1).unwrap();
+    assert_eq!(start, gl.start, "ghost counts per fluid particle");
+    let ghosts: Vec<GpuGhost> = buffers::read(ctx, &state.ghosts, gl.ghosts.len()).unwrap();
+    let l = scene.length_scale;
+    for (k, (g, c)) in ghosts.iter().zip(&gl.ghosts).enumerate() {
+        assert_eq!((g.mother, g.wall), (c.mother, c.wall), "ghost {k}");
+        assert!((g.share as f64 - c.share).abs() < 1e-7, "ghost {k} share");
+        let offset = DVec2::new(g.offset[0] as f64, g.offset[1] as f64) * l;
+        assert!(
+            (offset - c.offset).length() < 1e-5 * support,
+            "ghost {k} offset"
+        );
+    }
+    eprintln!("{} ghosts equal", gl.ghosts.len());
+}
+
+#[test]
+fn ghosts_match_on_the_lattice_and_off_it() {
+    let Some(ctx) = common::gpu("ghosts_match_on_the_lattice_and_off_it") else {
+        return;
+    };
+    let scene = common::cavity(&["resolution.particles=41"]);
+    let mut p = Particles::for_scene(&scene);
+    compare(&ctx, &scene, &p);
+    let mut s = 99u64;
+    let mut rand = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for x in &mut p.position[..p.n_fluid] {
+        *x += DVec2::new(rand(), rand()) * 0.4 * scene.dx;
+    }
+    compare(&ctx, &scene, &p);
+}
