@@ -4,8 +4,12 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use tangent::Particles;
 use tangent::cpu::CpuSolver;
+use tangent::gpu::AdapterChoice;
+use tangent::gpu::solver::GpuSolver;
 use tangent::plan::Plan;
+use tangent::run::Backend;
 use tangent::run::{RunOptions, run};
 use tangent::scene::Scene;
 
@@ -55,6 +59,20 @@ struct RunArgs {
     /// No progress bar or progress lines.
     #[arg(long)]
     quiet: bool,
+    /// `cpu` (the f64 reference), `gpu` (the best adapter, software ones included) or
+    /// `auto` (a hardware GPU if there is one, else the CPU).
+    #[arg(long, value_enum, default_value_t = BackendChoice::Cpu)]
+    backend: BackendChoice,
+    /// Take the GPU adapter whose name contains this text (see `tangent info`).
+    #[arg(long, value_name = "NAME")]
+    adapter: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum BackendChoice {
+    Cpu,
+    Gpu,
+    Auto,
 }
 
 impl CaseArgs {
@@ -82,7 +100,7 @@ fn real_main() -> Result<()> {
     match cli.command {
         Command::Plan(args) => {
             let scene = args.load()?;
-            let particles = tangent::Particles::for_scene(&scene);
+            let particles = Particles::for_scene(&scene);
             println!(
                 "{}: {} fluid + {} wall particles, dx = {} m, Re = {:.4}",
                 scene.name,
@@ -123,15 +141,33 @@ fn real_main() -> Result<()> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-            let mut solver = CpuSolver::new(scene);
-            let p = &solver.particles;
+            let choice = match (&args.adapter, args.backend) {
+                (Some(name), _) => AdapterChoice::Named(name.clone()),
+                (None, BackendChoice::Auto) => AdapterChoice::Hardware,
+                (None, _) => AdapterChoice::Best,
+            };
+            let mut backend: Box<dyn Backend> = match args.backend {
+                BackendChoice::Cpu if args.adapter.is_none() => Box::new(CpuSolver::new(scene)),
+                BackendChoice::Auto => match GpuSolver::new(scene.clone(), &choice) {
+                    Ok(gpu) => Box::new(gpu),
+                    Err(e) => {
+                        if !args.quiet {
+                            eprintln!("auto: {e}; running on the CPU");
+                        }
+                        Box::new(CpuSolver::new(scene))
+                    }
+                },
+                _ => Box::new(GpuSolver::new(scene, &choice)?),
+            };
             if !args.quiet {
+                let n = Particles::for_scene(backend.scene());
                 eprintln!(
-                    "{}: {} particles ({} fluid, {} wall) on the CPU, {} threads; writing to {}",
-                    solver.scene.name,
-                    p.len(),
-                    p.n_fluid,
-                    p.n_wall(),
+                    "{}: {} particles ({} fluid, {} wall) on {} ({} CPU threads); writing to {}",
+                    backend.scene().name,
+                    n.len(),
+                    n.n_fluid,
+                    n.n_wall(),
+                    backend.name(),
                     rayon::current_num_threads(),
                     out.display()
                 );
@@ -141,7 +177,7 @@ fn real_main() -> Result<()> {
                 max_steps: args.max_steps,
                 progress: !args.quiet,
             };
-            let summary = run(&mut solver, &opts).with_context(|| {
+            let summary = run(backend.as_mut(), &opts).with_context(|| {
                 format!(
                     "the run stopped; the outputs so far are in {}",
                     out.display()

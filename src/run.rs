@@ -21,7 +21,7 @@ pub trait Backend {
     fn time(&self) -> f64;
     fn steps(&self) -> u64;
     /// The current state (a GPU backend downloads it).
-    fn particles(&mut self) -> &Particles;
+    fn particles(&mut self) -> Result<&Particles, StepError>;
 }
 
 impl Backend for CpuSolver {
@@ -40,8 +40,33 @@ impl Backend for CpuSolver {
     fn steps(&self) -> u64 {
         self.steps
     }
-    fn particles(&mut self) -> &Particles {
-        &self.particles
+    fn particles(&mut self) -> Result<&Particles, StepError> {
+        Ok(&self.particles)
+    }
+}
+
+impl Backend for crate::gpu::solver::GpuSolver {
+    fn name(&self) -> String {
+        self.adapter_name()
+    }
+    fn scene(&self) -> &Scene {
+        &self.scene
+    }
+    fn step(&mut self) -> Result<StepReport, StepError> {
+        crate::gpu::solver::GpuSolver::step(self)
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+    fn particles(&mut self) -> Result<&Particles, StepError> {
+        let step = self.steps;
+        self.download().map_err(|e| StepError::Gpu {
+            step,
+            message: e.to_string(),
+        })
     }
 }
 
@@ -79,7 +104,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             frames.push((t, name));
             vtk::write_pvd(&out.join(format!("{}.pvd", scene.name)), frames)
         };
-    write_frame(backend.particles(), 0.0, &mut frames)?;
+    write_frame(backend.particles()?, 0.0, &mut frames)?;
 
     let bar = progress_bar(opts.progress);
     let mut summary = Summary {
@@ -152,13 +177,13 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         }
         let t = backend.time();
         if t >= next_output * (1.0 - 1e-9) && t < end {
-            write_frame(backend.particles(), t, &mut frames)?;
+            write_frame(backend.particles()?, t, &mut frames)?;
             next_output += scene.output_interval;
         }
         if t >= next_history * (1.0 - 1e-9) {
             next_history += history_every;
             let steps = backend.steps() as f64;
-            let p = backend.particles();
+            let p = backend.particles()?;
             let vmax = p.velocity[..p.n_fluid]
                 .iter()
                 .map(|v| v.length())
@@ -191,7 +216,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             && t >= next_check * (1.0 - 1e-9)
         {
             next_check += scene.time.steady_window;
-            let e = backend.particles().kinetic_energy();
+            let e = backend.particles()?.kinetic_energy();
             if let Some(prev) = last_energy {
                 let change = (e - prev).abs() / e.max(f64::MIN_POSITIVE);
                 summary.steady_change = Some(change);
@@ -229,7 +254,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     let wall_time = started.elapsed().as_secs_f64();
     let steps = backend.steps();
     let t = backend.time();
-    let p = backend.particles().clone();
+    let p = backend.particles()?.clone();
     if frames.last().is_none_or(|f| f.0 < t) {
         write_frame(&p, t, &mut frames)?;
     }

@@ -34,6 +34,8 @@ pub enum StepError {
         particle: usize,
         stage: &'static str,
     },
+    #[error("step {step}: GPU: {message}")]
+    Gpu { step: u64, message: String },
 }
 
 pub struct CpuSolver {

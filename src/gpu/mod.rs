@@ -5,6 +5,7 @@
 pub mod buffers;
 pub mod context;
 pub mod passes;
+pub mod solver;
 pub mod state;
 
 pub use context::{AdapterChoice, AdapterSummary, GpuContext, GpuError, list_adapters};

@@ -36,6 +36,8 @@ pub struct GpuState {
     pub n_fluid: u32,
     pub n_total: u32,
     pub capacity: u32,
+    /// The host's copy of what `params` holds.
+    pub step: StepParams,
     pub params: wgpu::Buffer,
     pub position: wgpu::Buffer,
     pub velocity: wgpu::Buffer,
@@ -50,6 +52,11 @@ pub struct GpuState {
     pub divergence: wgpu::Buffer,
     /// PPE coefficients, rows laid out as `neighbours`: [diagonal, off-diagonals].
     pub coeff: wgpu::Buffer,
+    /// Shifting displacement dr of the step.
+    pub shift: wgpu::Buffer,
+    pub position_next: wgpu::Buffer,
+    /// Wall crossings the guard counted since the buffer was cleared.
+    pub crossings: wgpu::Buffer,
 }
 
 /// The ghost buffer holds twice the ghosts of the first state and then some: the GPU
@@ -142,6 +149,7 @@ impl GpuState {
             n_fluid: p.n_fluid as u32,
             n_total: p.len() as u32,
             capacity: cap as u32,
+            step: params,
             params: buffers::uniform(ctx, "params", &params),
             position: buffers::storage(ctx, "position", &position, none)?,
             velocity: buffers::storage(ctx, "velocity", &velocity, none)?,
@@ -154,6 +162,9 @@ impl GpuState {
             pressure: buffers::storage(ctx, "pressure", &pressure, none)?,
             divergence: buffers::storage(ctx, "divergence", &vec![0.0f32; p.len()], none)?,
             coeff: buffers::storage(ctx, "coeff", &vec![0.0f32; rows.len()], none)?,
+            shift: buffers::storage(ctx, "shift", &vec![[0.0f32; 2]; p.len()], none)?,
+            position_next: buffers::storage(ctx, "position_next", &position, none)?,
+            crossings: buffers::storage(ctx, "crossings", &[0u32], none)?,
         })
     }
 

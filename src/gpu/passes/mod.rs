@@ -2,11 +2,13 @@
 //! records into the caller's encoder; the stepper decides when to submit.
 
 mod ghosts;
+mod motion;
 mod neighbours;
 mod particle_sum;
 mod ppe;
 
 pub use ghosts::MbtGhosts;
+pub use motion::{Advection, MaxSpeed, ShiftParams, Shifting};
 pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgParams, PpeAssemble};

@@ -1,0 +1,72 @@
+// r += dt v + dr with the wall-crossing guard: a fluid particle that ends behind the
+// tangent of its nearest wall particle (ties to the lower index) is reflected back in
+// front of it, its normal velocity relative to the wall reversed, and counted; positions
+// wrap on periodic axes. Writes `position_next` (the old positions are still read by
+// others). CPU twin: cpu::stages::advection.
+
+@group(0) @binding(0) var<uniform> params: StepParams;
+@group(0) @binding(1) var<storage, read> position: array<vec2<f32>>;
+@group(0) @binding(2) var<storage, read> walls: array<Wall>;
+@group(0) @binding(3) var<storage, read> neighbours: array<u32>;
+@group(0) @binding(4) var<storage, read> shift: array<vec2<f32>>;
+@group(0) @binding(5) var<storage, read_write> velocity: array<vec2<f32>>;
+@group(0) @binding(6) var<storage, read_write> position_next: array<vec2<f32>>;
+@group(0) @binding(7) var<storage, read_write> crossings: array<atomic<u32>>;
+
+fn wrap(p: vec2<f32>) -> vec2<f32> {
+    var out = p;
+    for (var a = 0; a < 2; a++) {
+        if params.periodic[a] != 0u {
+            let l = params.size[a];
+            out[a] = out[a] - l * floor(out[a] / l);
+            if out[a] >= l {
+                out[a] -= l;
+            }
+        }
+    }
+    return out;
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.n_total {
+        return;
+    }
+    if i >= params.n_fluid {
+        position_next[i] = position[i];
+        return;
+    }
+    var v = velocity[i];
+    var r = position[i] + params.dt * v + shift[i];
+    let row = i * (CAPACITY + 1u);
+    let count = neighbours[row];
+    var best = 0xffffffffu;
+    var best_d = vec2<f32>(0.0);
+    var best_r2 = 3.4e38;
+    for (var k = 0u; k < count; k++) {
+        let w = neighbours[row + 1u + k];
+        if w < params.n_fluid {
+            continue;
+        }
+        let d = min_image(r - position[w], params);
+        let r2 = dot(d, d);
+        if r2 < best_r2 {
+            best_r2 = r2;
+            best = w;
+            best_d = d;
+        }
+    }
+    if best != 0xffffffffu {
+        let n = walls[best - params.n_fluid].normal;
+        let s = dot(best_d, n);
+        if s < 0.0 {
+            r -= 2.0 * s * n;
+            let rel = v - velocity[best];
+            v -= 2.0 * min(dot(rel, n), 0.0) * n;
+            atomicAdd(&crossings[0], 1u);
+        }
+    }
+    velocity[i] = v;
+    position_next[i] = wrap(r);
+}

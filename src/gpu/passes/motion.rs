@@ -1,0 +1,246 @@
+//! `shaders/shifting.wgsl`, `shaders/advection.wgsl` and `shaders/max_speed.wgsl`: moving
+//! the particles and the speed reduction behind dt and shifting. CPU twins:
+//! [`crate::cpu::stages::shifting`], [`crate::cpu::stages::advection`] and the maximum in
+//! [`crate::cpu::CpuSolver::next_dt`].
+
+use super::{Binding, bind_group, bind_group_layout, groups, pipelines};
+use crate::gpu::buffers;
+use crate::gpu::context::{GpuContext, GpuError};
+use crate::gpu::state::GpuState;
+use crate::sph::kernel::KernelKind;
+use bytemuck::{Pod, Zeroable};
+
+fn one_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    pipeline: &wgpu::ComputePipeline,
+    bind: &wgpu::BindGroup,
+    workgroups: u32,
+) {
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some(label),
+        timestamp_writes: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind, &[]);
+    pass.dispatch_workgroups(workgroups, 1, 1);
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+struct ReduceParams {
+    n: u32,
+    groups: u32,
+    pad: [u32; 2],
+}
+
+/// max |v| of a velocity buffer into a one-entry result buffer.
+pub struct MaxSpeed {
+    partial: wgpu::ComputePipeline,
+    last: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    groups: u32,
+    pub result: wgpu::Buffer,
+}
+
+impl MaxSpeed {
+    pub fn new(ctx: &GpuContext, velocity: &wgpu::Buffer, n: u32) -> Result<MaxSpeed, GpuError> {
+        use Binding::*;
+        let layout = bind_group_layout(ctx, "max_speed", &[Uniform, Read, ReadWrite, ReadWrite]);
+        let mut p = pipelines(
+            ctx,
+            "max_speed",
+            include_str!("../../../shaders/max_speed.wgsl"),
+            &layout,
+            &["partial_max", "final_max"],
+            1,
+            KernelKind::QuinticSpline,
+        );
+        let last = p.pop().expect("entry");
+        let partial = p.pop().expect("entry");
+        let groups = n.div_ceil(256).max(1);
+        let none = wgpu::BufferUsages::empty();
+        let params = buffers::uniform(
+            ctx,
+            "max_speed params",
+            &ReduceParams {
+                n,
+                groups,
+                pad: [0; 2],
+            },
+        );
+        let partials = buffers::storage(
+            ctx,
+            "max_speed partials",
+            &vec![0.0f32; groups as usize],
+            none,
+        )?;
+        let result = buffers::storage(ctx, "max_speed result", &[0.0f32], none)?;
+        let bind = bind_group(
+            ctx,
+            "max_speed",
+            &layout,
+            &[&params, velocity, &partials, &result],
+        );
+        Ok(MaxSpeed {
+            partial,
+            last,
+            bind,
+            groups,
+            result,
+        })
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        one_pass(
+            encoder,
+            "partial_max",
+            &self.partial,
+            &self.bind,
+            self.groups,
+        );
+        one_pass(encoder, "final_max", &self.last, &self.bind, 1);
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ShiftParams {
+    pub coefficient: f32,
+    pub pad: [f32; 3],
+}
+
+/// Shifting from `v_star` (projected) into `velocity` and `shift`; `max_speed` must hold
+/// max |v_star|.
+pub struct Shifting {
+    pipeline: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+}
+
+impl Shifting {
+    pub fn new(
+        ctx: &GpuContext,
+        kernel: KernelKind,
+        s: &GpuState,
+        coefficient: f64,
+        max_speed: &wgpu::Buffer,
+    ) -> Shifting {
+        use Binding::*;
+        let layout = bind_group_layout(
+            ctx,
+            "shifting",
+            &[
+                Uniform, Uniform, Read, Read, Read, Read, Read, Read, Read, ReadWrite, ReadWrite,
+                Read,
+            ],
+        );
+        let pipeline = pipelines(
+            ctx,
+            "shifting",
+            include_str!("../../../shaders/shifting.wgsl"),
+            &layout,
+            &["main"],
+            s.capacity,
+            kernel,
+        )
+        .pop()
+        .expect("entry");
+        let params = buffers::uniform(
+            ctx,
+            "shift params",
+            &ShiftParams {
+                coefficient: coefficient as f32,
+                pad: [0.0; 3],
+            },
+        );
+        let bind = bind_group(
+            ctx,
+            "shifting",
+            &layout,
+            &[
+                &s.params,
+                &params,
+                &s.position,
+                &s.volume,
+                &s.walls,
+                &s.neighbours,
+                &s.ghost_start,
+                &s.ghosts,
+                &s.v_star,
+                &s.velocity,
+                &s.shift,
+                max_speed,
+            ],
+        );
+        Shifting { pipeline, bind }
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, s: &GpuState) {
+        one_pass(
+            encoder,
+            "shifting",
+            &self.pipeline,
+            &self.bind,
+            groups(s.n_total),
+        );
+    }
+}
+
+/// Advection with the wall-crossing guard into `position_next`, then copied over
+/// `position`; crossings accumulate in `crossings`.
+pub struct Advection {
+    pipeline: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+}
+
+impl Advection {
+    pub fn new(ctx: &GpuContext, kernel: KernelKind, s: &GpuState) -> Advection {
+        use Binding::*;
+        let layout = bind_group_layout(
+            ctx,
+            "advection",
+            &[
+                Uniform, Read, Read, Read, Read, ReadWrite, ReadWrite, ReadWrite,
+            ],
+        );
+        let pipeline = pipelines(
+            ctx,
+            "advection",
+            include_str!("../../../shaders/advection.wgsl"),
+            &layout,
+            &["main"],
+            s.capacity,
+            kernel,
+        )
+        .pop()
+        .expect("entry");
+        let bind = bind_group(
+            ctx,
+            "advection",
+            &layout,
+            &[
+                &s.params,
+                &s.position,
+                &s.walls,
+                &s.neighbours,
+                &s.shift,
+                &s.velocity,
+                &s.position_next,
+                &s.crossings,
+            ],
+        );
+        Advection { pipeline, bind }
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder, s: &GpuState) {
+        one_pass(
+            encoder,
+            "advection",
+            &self.pipeline,
+            &self.bind,
+            groups(s.n_total),
+        );
+        let bytes = s.n_total as u64 * 8;
+        encoder.copy_buffer_to_buffer(&s.position_next, 0, &s.position, 0, bytes);
+    }
+}

@@ -1,0 +1,287 @@
+//! The GPU stepper: the plan's stages as compute passes, recorded into a few encoders a
+//! step. Host round trips per step: the PCG residual every few iterations and one status
+//! read at the end (max |v| for the next dt, wall crossings, overflow flags).
+
+use super::buffers::{self, StepParams};
+use super::context::{AdapterChoice, GpuContext, GpuError};
+use super::passes::{
+    Advection, Divergence, MaxSpeed, MbtGhosts, NeighbourSearch, Pcg, PcgBuffers, PpeAssemble,
+    Projection, Shifting, Viscous,
+};
+use super::state::{GpuState, Scales};
+use crate::cpu::ghosts::mbt_ghosts;
+use crate::cpu::neighbours::NeighbourLists;
+use crate::cpu::{StepError, StepReport};
+use crate::particles::Particles;
+use crate::plan::{Plan, Stage};
+use crate::scene::Scene;
+use crate::sph::timestep::time_step;
+use glam::DVec2;
+
+/// The relative residual f32 PCG is asked for at least (DESIGN.md §4: 1e-5 on the GPU).
+pub const GPU_TOLERANCE_FLOOR: f64 = 1e-5;
+/// PCG iterations between residual read-backs.
+const CHECK_EVERY: u32 = 10;
+
+pub struct GpuSolver {
+    pub scene: Scene,
+    pub plan: Plan,
+    pub ctx: GpuContext,
+    state: GpuState,
+    scales: Scales,
+    params: StepParams,
+    search: NeighbourSearch,
+    ghosts: Option<MbtGhosts>,
+    viscous: (Viscous, wgpu::BindGroup),
+    divergence: (Divergence, wgpu::BindGroup),
+    assemble: (PpeAssemble, wgpu::BindGroup),
+    pcg: (Pcg, PcgBuffers, wgpu::BindGroup),
+    projection: (Projection, wgpu::BindGroup),
+    speed_projected: MaxSpeed,
+    shifting: Option<Shifting>,
+    advection: Advection,
+    speed_new: MaxSpeed,
+    status: wgpu::Buffer,
+    host: Particles,
+    max_speed: f64,
+    crossings_seen: u32,
+    pub time: f64,
+    pub steps: u64,
+}
+
+fn gpu_error(step: u64, e: GpuError) -> StepError {
+    StepError::Gpu {
+        step,
+        message: e.to_string(),
+    }
+}
+
+impl GpuSolver {
+    pub fn new(scene: Scene, choice: &AdapterChoice) -> Result<GpuSolver, GpuError> {
+        let ctx = GpuContext::new(choice)?;
+        let plan = Plan::for_scene(&scene);
+        let host = Particles::for_scene(&scene);
+        let support = scene.kernel.support();
+        let capacity = NeighbourLists::capacity_for(support / scene.dx);
+        // The first lists and ghosts size the device buffers; the device rebuilds both
+        // every step.
+        let nl = NeighbourLists::build(&scene.domain, support, &host.position, capacity)
+            .map_err(|o| GpuError::Lost(o.to_string()))?;
+        let gl = mbt_ghosts(&host, &nl, &scene.domain, support);
+        let state = GpuState::upload(&ctx, &scene, &host, &nl, &gl, 0.0)?;
+        let scales = Scales::of(&scene);
+        let kind = scene.kernel.kind;
+        let cap = state.capacity;
+        let search = NeighbourSearch::new(&ctx, &scene, &state)?;
+        let ghosts = if plan.has(Stage::MbtGhosts) {
+            Some(MbtGhosts::new(&ctx, kind, &state)?)
+        } else {
+            None
+        };
+        let viscous = Viscous::new(&ctx, kind, cap);
+        let viscous_bind = viscous.bind(&ctx, &state);
+        let divergence = Divergence::new(&ctx, kind, cap);
+        let divergence_bind = divergence.bind(&ctx, &state);
+        let assemble = PpeAssemble::new(&ctx, kind, cap);
+        let assemble_bind = assemble.bind(&ctx, &state);
+        let pcg = Pcg::new(&ctx, cap);
+        let pcg_buffers = pcg.buffers(&ctx, state.n_total)?;
+        let pcg_bind = pcg.bind(&ctx, &state, &pcg_buffers);
+        let projection = Projection::new(&ctx, kind, cap);
+        let projection_bind = projection.bind(&ctx, &state);
+        let speed_projected = MaxSpeed::new(&ctx, &state.v_star, state.n_total)?;
+        let shifting = plan
+            .has(Stage::Shifting)
+            .then(|| Shifting::new(&ctx, kind, &state, scene.shifting, &speed_projected.result));
+        let advection = Advection::new(&ctx, kind, &state);
+        let speed_new = MaxSpeed::new(&ctx, &state.velocity, state.n_total)?;
+        let status = buffers::storage(&ctx, "status", &[0u32; 4], wgpu::BufferUsages::empty())?;
+        let max_speed = host.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let params = state.step;
+        Ok(GpuSolver {
+            scene,
+            plan,
+            ctx,
+            state,
+            scales,
+            params,
+            search,
+            ghosts,
+            viscous: (viscous, viscous_bind),
+            divergence: (divergence, divergence_bind),
+            assemble: (assemble, assemble_bind),
+            pcg: (pcg, pcg_buffers, pcg_bind),
+            projection: (projection, projection_bind),
+            speed_projected,
+            shifting,
+            advection,
+            speed_new,
+            status,
+            host,
+            max_speed,
+            crossings_seen: 0,
+            time: 0.0,
+            steps: 0,
+        })
+    }
+
+    pub fn adapter_name(&self) -> String {
+        format!(
+            "gpu: {} ({}, {})",
+            self.ctx.adapter.name, self.ctx.adapter.backend, self.ctx.adapter.driver
+        )
+    }
+
+    fn next_dt(&self) -> f64 {
+        let s = &self.scene;
+        let dt = match s.time.fixed_dt {
+            Some(dt) => dt,
+            None => {
+                time_step(
+                    s.time.cfl,
+                    s.kernel.h,
+                    self.max_speed,
+                    s.nu(),
+                    s.body_force.length(),
+                    s.time.dt_max,
+                )
+                .0
+            }
+        };
+        let left = s.time.end - self.time;
+        if left > 0.0 && left < dt { left } else { dt }
+    }
+
+    pub fn step(&mut self) -> Result<StepReport, StepError> {
+        let step = self.steps + 1;
+        let dt = self.next_dt();
+        let s = &self.scene;
+        self.params.dt = (dt / self.scales.time()) as f32;
+        self.params.nu = if self.plan.has(Stage::Viscous) {
+            (s.nu() / (self.scales.speed * self.scales.length)) as f32
+        } else {
+            0.0
+        };
+        if !self.plan.has(Stage::BodyForce) {
+            self.params.force = [0.0; 2];
+        }
+        self.ctx
+            .queue
+            .write_buffer(&self.state.params, 0, bytemuck::bytes_of(&self.params));
+        let st = &self.state;
+        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        self.search.record(&mut encoder);
+        if let Some(g) = &self.ghosts {
+            g.record(&mut encoder);
+        }
+        self.viscous.0.record(&mut encoder, &self.viscous.1, st);
+        self.divergence
+            .0
+            .record(&mut encoder, &self.divergence.1, st);
+        self.assemble.0.record(&mut encoder, &self.assemble.1, st);
+        self.ctx.queue.submit([encoder.finish()]);
+        let tolerance = s.tolerance.max(GPU_TOLERANCE_FLOOR);
+        let pcg = self
+            .pcg
+            .0
+            .solve(
+                &self.ctx,
+                st,
+                &self.pcg.1,
+                &self.pcg.2,
+                tolerance,
+                s.max_iterations,
+                CHECK_EVERY,
+            )
+            .map_err(|e| gpu_error(step, e))?;
+
+        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        self.projection
+            .0
+            .record(&mut encoder, &self.projection.1, st);
+        match &self.shifting {
+            Some(shifting) => {
+                self.speed_projected.record(&mut encoder);
+                shifting.record(&mut encoder, st);
+            }
+            None => {
+                encoder.copy_buffer_to_buffer(
+                    &st.v_star,
+                    0,
+                    &st.velocity,
+                    0,
+                    st.n_total as u64 * 8,
+                );
+                encoder.clear_buffer(&st.shift, 0, None);
+            }
+        }
+        self.advection.record(&mut encoder, st);
+        self.speed_new.record(&mut encoder);
+        encoder.copy_buffer_to_buffer(&self.speed_new.result, 0, &self.status, 0, 4);
+        encoder.copy_buffer_to_buffer(&st.crossings, 0, &self.status, 4, 4);
+        encoder.copy_buffer_to_buffer(&self.search.overflow, 0, &self.status, 8, 4);
+        if let Some(g) = &self.ghosts {
+            encoder.copy_buffer_to_buffer(&g.overflow, 0, &self.status, 12, 4);
+        }
+        self.ctx.queue.submit([encoder.finish()]);
+        let status: Vec<u32> =
+            buffers::read(&self.ctx, &self.status, 4).map_err(|e| gpu_error(step, e))?;
+        let max_speed = f32::from_bits(status[0]) as f64 * self.scales.speed;
+        if status[2] > 0 {
+            return Err(StepError::Gpu {
+                step,
+                message: format!(
+                    "neighbour search: a particle has {} neighbours, more than the capacity {} (particles are clustering)",
+                    status[2], st.capacity
+                ),
+            });
+        }
+        if status[3] > 0 {
+            return Err(StepError::Gpu {
+                step,
+                message: format!(
+                    "MBT ghosts: {} needed, more than the ghost buffer holds",
+                    status[3]
+                ),
+            });
+        }
+        if !max_speed.is_finite() {
+            return Err(StepError::Gpu {
+                step,
+                message: "non-finite velocity after the advection stage".into(),
+            });
+        }
+        self.max_speed = max_speed;
+        let crossings = status[1] - self.crossings_seen;
+        self.crossings_seen = status[1];
+        self.time += dt;
+        self.steps = step;
+        Ok(StepReport {
+            dt,
+            pcg,
+            wall_crossings: crossings as usize,
+            ghosts: 0,
+        })
+    }
+
+    /// The current state, downloaded into SI units.
+    pub fn download(&mut self) -> Result<&Particles, GpuError> {
+        let st = &self.state;
+        let n = st.n_total as usize;
+        let pos: Vec<[f32; 2]> = buffers::read(&self.ctx, &st.position, n)?;
+        let vel = st.read_velocity(&self.ctx, &st.velocity, self.scales)?;
+        let pressure = st.read_scalar(
+            &self.ctx,
+            &st.pressure,
+            self.scene.density * self.scales.speed * self.scales.speed,
+        )?;
+        let h = &mut self.host;
+        for i in 0..n {
+            h.position[i] = self.scales.origin
+                + DVec2::new(pos[i][0] as f64, pos[i][1] as f64) * self.scales.length;
+        }
+        h.velocity = vel;
+        h.pressure = pressure;
+        Ok(&self.host)
+    }
+}
