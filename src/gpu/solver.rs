@@ -58,9 +58,19 @@ fn gpu_error(step: u64, e: GpuError) -> StepError {
 
 impl GpuSolver {
     pub fn new(scene: Scene, choice: &AdapterChoice) -> Result<GpuSolver, GpuError> {
+        let host = Particles::for_scene(&scene);
+        Self::from_state(scene, host, 0.0, choice)
+    }
+
+    /// Starts from a given state at simulated time `time` (for comparisons with the CPU).
+    pub fn from_state(
+        scene: Scene,
+        host: Particles,
+        time: f64,
+        choice: &AdapterChoice,
+    ) -> Result<GpuSolver, GpuError> {
         let ctx = GpuContext::new(choice)?;
         let plan = Plan::for_scene(&scene);
-        let host = Particles::for_scene(&scene);
         let support = scene.kernel.support();
         let capacity = NeighbourLists::capacity_for(support / scene.dx);
         // The first lists and ghosts size the device buffers; the device rebuilds both
@@ -120,7 +130,7 @@ impl GpuSolver {
             host,
             max_speed,
             crossings_seen: 0,
-            time: 0.0,
+            time,
             steps: 0,
         })
     }
