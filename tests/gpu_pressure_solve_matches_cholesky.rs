@@ -8,7 +8,7 @@ use tangent::cpu::CpuSolver;
 use tangent::cpu::ppe::{assemble, cholesky_solve};
 use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
 use tangent::gpu::buffers;
-use tangent::gpu::passes::{Pcg, PpeAssemble};
+use tangent::gpu::passes::{Pcg, PcgLimits, PpeAssemble};
 use tangent::gpu::state::{GpuState, Scales};
 
 #[test]
@@ -80,7 +80,17 @@ fn assembly_and_pcg_match_the_cpu() {
     let bufs = pcg.buffers(&ctx, state.n_total).unwrap();
     let bind = pcg.bind(&ctx, &state, &bufs);
     let report = pcg
-        .solve(&ctx, &state, &bufs, &bind, 1e-5, 5000, 10)
+        .solve(
+            &ctx,
+            &state,
+            &bufs,
+            &bind,
+            PcgLimits {
+                tolerance: 1e-5,
+                max_iterations: 5000,
+                check_every: 10,
+            },
+        )
         .unwrap();
     assert!(report.converged, "{report:?}");
     let p = state

@@ -11,7 +11,7 @@ use tangent::cpu::stages::{Neighbourhood, divergence};
 fn check(solver: &CpuSolver) {
     let (nl, gl) = solver.neighbourhood().unwrap();
     let s = &solver.scene;
-    let nb = Neighbourhood::of(&solver, &nl, &gl);
+    let nb = Neighbourhood::of(solver, &nl, &gl);
     assert!(!gl.ghosts.is_empty());
     let div = divergence(&nb, &solver.particles.velocity);
     let sys = assemble(&nb, &div, 0.1, s.density, s.body_force);

@@ -5,8 +5,8 @@
 use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
-    Advection, Divergence, MaxSpeed, MbtGhosts, NeighbourSearch, Pcg, PcgBuffers, PpeAssemble,
-    Projection, Shifting, Viscous,
+    Advection, Divergence, MaxSpeed, MbtGhosts, NeighbourSearch, Pcg, PcgBuffers, PcgLimits,
+    PpeAssemble, Projection, Shifting, Viscous,
 };
 use super::state::{GpuState, Scales};
 use crate::cpu::ghosts::mbt_ghosts;
@@ -199,9 +199,11 @@ impl GpuSolver {
                 st,
                 &self.pcg.1,
                 &self.pcg.2,
-                tolerance,
-                s.max_iterations,
-                CHECK_EVERY,
+                PcgLimits {
+                    tolerance,
+                    max_iterations: s.max_iterations,
+                    check_every: CHECK_EVERY,
+                },
             )
             .map_err(|e| gpu_error(step, e))?;
 
@@ -286,9 +288,8 @@ impl GpuSolver {
             self.scene.density * self.scales.speed * self.scales.speed,
         )?;
         let h = &mut self.host;
-        for i in 0..n {
-            h.position[i] = self.scales.origin
-                + DVec2::new(pos[i][0] as f64, pos[i][1] as f64) * self.scales.length;
+        for (x, p) in h.position.iter_mut().zip(&pos) {
+            *x = self.scales.origin + DVec2::new(p[0] as f64, p[1] as f64) * self.scales.length;
         }
         h.velocity = vel;
         h.pressure = pressure;

@@ -11,7 +11,7 @@ pub use ghosts::MbtGhosts;
 pub use motion::{Advection, MaxSpeed, ShiftParams, Shifting};
 pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
-pub use ppe::{Pcg, PcgBuffers, PcgParams, PpeAssemble};
+pub use ppe::{Pcg, PcgBuffers, PcgLimits, PcgParams, PpeAssemble};
 
 use super::context::GpuContext;
 use crate::sph::kernel::KernelKind;

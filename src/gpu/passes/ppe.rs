@@ -77,6 +77,16 @@ pub struct PcgParams {
     pub pad: [u32; 2],
 }
 
+/// When the solve stops, and how often the host looks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PcgLimits {
+    /// Relative residual ||b - A x|| / ||b||.
+    pub tolerance: f64,
+    pub max_iterations: u32,
+    /// Iterations between residual read-backs.
+    pub check_every: u32,
+}
+
 /// Indices into the scalars buffer (shaders/pcg.wgsl).
 const RR: usize = 4;
 const BB: usize = 5;
@@ -249,17 +259,20 @@ impl Pcg {
     }
 
     /// Solves for `state.pressure` (warm start from its contents), reading the residual back
-    /// every `check_every` iterations.
+    /// every `limits.check_every` iterations.
     pub fn solve(
         &self,
         ctx: &GpuContext,
         s: &GpuState,
         b: &PcgBuffers,
         bind: &wgpu::BindGroup,
-        tolerance: f64,
-        max_iterations: u32,
-        check_every: u32,
+        limits: PcgLimits,
     ) -> Result<PcgReport, GpuError> {
+        let PcgLimits {
+            tolerance,
+            max_iterations,
+            check_every,
+        } = limits;
         let (g, n_bytes) = (b.groups, b.n as u64 * 4);
         let means = [
             (&self.sums, g),
