@@ -6,6 +6,10 @@
 //! 128 MiB).
 
 use serde::Serialize;
+use std::sync::{Arc, Mutex};
+
+/// Storage buffers of the widest pass (`shifting`).
+pub const STORAGE_BUFFERS_NEEDED: u32 = 10;
 
 /// Which adapter to take.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -59,6 +63,14 @@ pub enum GpuError {
         needed: u64,
         limit: u64,
     },
+    #[error(
+        "the adapter {adapter} allows {found} storage buffers per shader stage; the passes need {needed}"
+    )]
+    Unsupported {
+        adapter: String,
+        found: u32,
+        needed: u32,
+    },
     #[error("the GPU device was lost or a command failed: {0}")]
     Lost(String),
 }
@@ -70,6 +82,9 @@ pub struct GpuContext {
     pub adapter: AdapterSummary,
     pub limits: wgpu::Limits,
     pub timestamps: bool,
+    /// The first validation error or device loss, reported by [`GpuContext::wait`]
+    /// instead of wgpu's default panic.
+    failure: Arc<Mutex<Option<String>>>,
 }
 
 /// Vulkan, Metal and DX12 (WGPU_BACKEND overrides): GL's compute is not worth its set-up
@@ -167,6 +182,13 @@ impl GpuContext {
                 })?,
         };
         let summary = summary(adapter);
+        if summary.max_storage_buffers_per_shader_stage < STORAGE_BUFFERS_NEEDED {
+            return Err(GpuError::Unsupported {
+                adapter: summary.name,
+                found: summary.max_storage_buffers_per_shader_stage,
+                needed: STORAGE_BUFFERS_NEEDED,
+            });
+        }
         let limits = adapter.limits();
         let timestamps = summary.timestamp_query;
         let features = if timestamps {
@@ -186,12 +208,26 @@ impl GpuContext {
             adapter: summary.name.clone(),
             source,
         })?;
+        let failure = Arc::new(Mutex::new(None));
+        let record = |failure: &Arc<Mutex<Option<String>>>, message: String| {
+            let mut slot = failure.lock().unwrap_or_else(|p| p.into_inner());
+            slot.get_or_insert(message);
+        };
+        let on_error = failure.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            record(&on_error, e.to_string())
+        }));
+        let on_lost = failure.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            record(&on_lost, format!("device lost ({reason:?}): {message}"))
+        });
         Ok(GpuContext {
             device,
             queue,
             adapter: summary,
             limits,
             timestamps,
+            failure,
         })
     }
 
@@ -218,7 +254,15 @@ impl GpuContext {
                 submission_index: None,
                 timeout: None,
             })
-            .map(|_| ())
-            .map_err(|e| GpuError::Lost(e.to_string()))
+            .map_err(|e| GpuError::Lost(e.to_string()))?;
+        match self
+            .failure
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take()
+        {
+            Some(message) => Err(GpuError::Lost(message)),
+            None => Ok(()),
+        }
     }
 }
