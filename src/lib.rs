@@ -20,8 +20,10 @@
 //!
 //! Wall tangents (the wall particles' normals) are set once at start: walls are static.
 //!
-//! The CPU backend ([`cpu`]) is the f64 reference.
+//! The CPU backend ([`cpu`]) is the f64 reference; the GPU backend ([`gpu`], wgpu compute
+//! shaders, f32) runs the same plan with a CPU twin for every shader.
 
+pub mod bench;
 pub mod cpu;
 pub mod gpu;
 pub mod output;

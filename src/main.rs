@@ -32,6 +32,32 @@ enum Command {
     Plan(CaseArgs),
     /// List the GPU adapters with their limits and features.
     Info,
+    /// Time the cavity step at several particle counts; writes bench.json.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// The case to scale (default: the cavity).
+    #[arg(long, default_value = "cases/cavity-re100.toml")]
+    case: PathBuf,
+    /// Particle counts, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "10000,100000")]
+    particles: Vec<usize>,
+    /// `cpu`, `gpu` or both (`cpu,gpu`).
+    #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
+    backends: Vec<String>,
+    /// Untimed steps first, then timed ones.
+    #[arg(long, default_value_t = 5)]
+    warmup: usize,
+    #[arg(long, default_value_t = 10)]
+    steps: usize,
+    /// Take the GPU adapter whose name contains this text.
+    #[arg(long, value_name = "NAME")]
+    adapter: Option<String>,
+    /// Where bench.json goes.
+    #[arg(long, default_value = "out/bench")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -110,6 +136,35 @@ fn real_main() -> Result<()> {
                 scene.reynolds()
             );
             print!("{}", Plan::for_scene(&scene));
+        }
+        Command::Bench(args) => {
+            let choice = match &args.adapter {
+                Some(name) => AdapterChoice::Named(name.clone()),
+                None => AdapterChoice::Best,
+            };
+            let mut rows = Vec::new();
+            for backend in &args.backends {
+                let gpu = match backend.as_str() {
+                    "cpu" => None,
+                    "gpu" => Some(&choice),
+                    other => bail!("--backends: expected cpu or gpu, found {other}"),
+                };
+                for &n in &args.particles {
+                    eprintln!("bench: {backend}, about {n} particles ...");
+                    rows.push(tangent::bench::bench_one(
+                        &args.case,
+                        n,
+                        gpu,
+                        args.warmup,
+                        args.steps,
+                    )?);
+                }
+            }
+            tangent::bench::print_table(&rows);
+            std::fs::create_dir_all(&args.out)?;
+            let path = args.out.join("bench.json");
+            tangent::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+            println!("wrote {}", path.display());
         }
         Command::Info => {
             println!("CPU backend: {} threads", rayon::current_num_threads());

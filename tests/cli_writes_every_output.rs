@@ -127,3 +127,43 @@ fn bad_case_fails_with_file_and_key() {
         "{err}"
     );
 }
+
+#[test]
+fn bench_writes_its_table() {
+    let out = common::scratch("cli-bench");
+    let case = common::repo().join("cases/cavity-re100.toml");
+    let run = tangent()
+        .args([
+            "bench",
+            "--case",
+            case.to_str().unwrap(),
+            "--particles",
+            "400,900",
+            "--backends",
+            "cpu",
+            "--warmup",
+            "1",
+            "--steps",
+            "2",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = String::from_utf8(run.stdout).unwrap();
+    assert!(text.contains("particle-steps/s"), "{text}");
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        assert_eq!(r["backend"], "cpu");
+        assert!(r["particle_steps_per_s"].as_f64().unwrap() > 0.0);
+        assert!(r["pcg_iterations_per_step"].as_f64().unwrap() >= 1.0);
+    }
+}
