@@ -16,6 +16,10 @@ use std::time::Instant;
 pub trait Backend {
     /// For summary.json (`cpu`, or the GPU adapter).
     fn name(&self) -> String;
+    /// The GPU adapter, for summary.json.
+    fn adapter(&self) -> Option<crate::gpu::AdapterSummary> {
+        None
+    }
     fn scene(&self) -> &Scene;
     fn step(&mut self) -> Result<StepReport, StepError>;
     fn time(&self) -> f64;
@@ -48,6 +52,9 @@ impl Backend for CpuSolver {
 impl Backend for crate::gpu::solver::GpuSolver {
     fn name(&self) -> String {
         self.adapter_name()
+    }
+    fn adapter(&self) -> Option<crate::gpu::AdapterSummary> {
+        Some(self.ctx.adapter.clone())
     }
     fn scene(&self) -> &Scene {
         &self.scene
@@ -110,6 +117,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     let mut summary = Summary {
         case: scene.name.clone(),
         backend: backend.name(),
+        adapter: backend.adapter(),
         reynolds: scene.reynolds(),
         spacing_m: scene.dx,
         plan: plan

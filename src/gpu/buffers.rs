@@ -124,5 +124,8 @@ mod tests {
         assert_eq!(std::mem::size_of::<StepParams>(), 48);
         assert_eq!(std::mem::size_of::<GpuWall>(), 16);
         assert_eq!(std::mem::size_of::<GpuGhost>(), 24);
+        assert_eq!(std::mem::size_of::<crate::gpu::passes::GridParams>(), 48);
+        assert_eq!(std::mem::size_of::<crate::gpu::passes::PcgParams>(), 16);
+        assert_eq!(std::mem::size_of::<crate::gpu::passes::ShiftParams>(), 16);
     }
 }

@@ -8,6 +8,8 @@ use std::path::Path;
 pub struct Summary {
     pub case: String,
     pub backend: String,
+    /// The GPU adapter (name, backend, driver, limits) on the GPU backend.
+    pub adapter: Option<crate::gpu::AdapterSummary>,
     /// `completed`, `steady`, `max-steps` or `failed`.
     pub status: String,
     pub error: Option<String>,
