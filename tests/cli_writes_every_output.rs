@@ -28,9 +28,9 @@ fn run_writes_the_outputs() {
             "--out",
         ])
         .arg(&out)
-        .status()
+        .output()
         .unwrap();
-    assert!(status.success());
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
     for f in [
         "frame_00000.vtp",
         "frame_00001.vtp",

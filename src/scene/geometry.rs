@@ -272,4 +272,62 @@ mod tests {
                 .all(|(p, n)| (*p - DVec2::splat(0.5)).normalize().dot(*n) > 0.999)
         );
     }
+
+    #[test]
+    fn tilted_polygons_and_segments_get_normals_into_the_fluid() {
+        let (d, mut walls) = square();
+        // A square obstacle turned by 30 degrees, given clockwise, and a tilted baffle.
+        let c = DVec2::splat(0.5);
+        let (sin, cos) = 30f64.to_radians().sin_cos();
+        let corner = |x: f64, y: f64| c + DVec2::new(cos * x - sin * y, sin * x + cos * y);
+        let points = vec![
+            corner(-0.1, -0.1),
+            corner(-0.1, 0.1),
+            corner(0.1, 0.1),
+            corner(0.1, -0.1),
+        ];
+        walls.push(Wall {
+            shape: Shape::Polygon {
+                points: points.clone(),
+                solid: true,
+            },
+            condition: WallCondition::FreeSlip,
+            velocity: DVec2::ZERO,
+            label: "p".into(),
+        });
+        let obstacle = wall_particles(&walls[4..], 0.02, &d);
+        for (p, n) in obstacle.position.iter().zip(&obstacle.normal) {
+            assert!(
+                (*p - c).dot(*n) > 0.0,
+                "normal at {p} points into the obstacle"
+            );
+        }
+        let fluid = fluid_lattice(&d, &walls, 0.02);
+        assert!(fluid.iter().all(|p| !inside_polygon(*p, &points)));
+        assert!(
+            fluid
+                .iter()
+                .all(|p| points.iter().enumerate().all(|(k, a)| segment_distance(
+                    *p,
+                    *a,
+                    points[(k + 1) % 4]
+                ) >= 0.01 - 1e-9))
+        );
+        let baffle = Wall {
+            shape: Shape::Segment {
+                from: DVec2::new(0.2, 0.2),
+                to: DVec2::new(0.4, 0.3),
+                closed_end: true,
+            },
+            condition: WallCondition::NoSlip,
+            velocity: DVec2::ZERO,
+            label: "s".into(),
+        };
+        let w = wall_particles(&[baffle], 0.02, &d);
+        let left = DVec2::new(-0.1, 0.2).normalize();
+        assert!(
+            w.normal.iter().all(|n| (*n - left).length() < 1e-12),
+            "fluid on the left of from -> to"
+        );
+    }
 }
