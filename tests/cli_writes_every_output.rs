@@ -30,7 +30,11 @@ fn run_writes_the_outputs() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
     for f in [
         "frame_00000.vtp",
         "frame_00001.vtp",

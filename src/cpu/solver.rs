@@ -8,7 +8,6 @@ use crate::cpu::stages::{self, Neighbourhood};
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
-use crate::sph::timestep::time_step;
 use glam::DVec2;
 
 /// What one step did.
@@ -95,24 +94,7 @@ impl CpuSolver {
 
     /// The dt the next step takes (stage 3).
     pub fn next_dt(&self) -> f64 {
-        let s = &self.scene;
-        let dt = match s.time.fixed_dt {
-            Some(dt) => dt,
-            None => {
-                time_step(
-                    s.time.cfl,
-                    s.kernel.h,
-                    self.max_speed(),
-                    s.nu(),
-                    s.body_force.length(),
-                    s.time.dt_max,
-                )
-                .0
-            }
-        };
-        // Land on the end time rather than step past it.
-        let left = s.time.end - self.time;
-        if left > 0.0 && left < dt { left } else { dt }
+        self.scene.next_dt(self.time, self.max_speed())
     }
 
     pub fn step(&mut self) -> Result<StepReport, StepError> {

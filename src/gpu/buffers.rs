@@ -96,6 +96,16 @@ pub fn read<T: Pod>(
     });
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, bytes);
+    map_read(ctx, encoder, &staging)
+}
+
+/// Submits `encoder` (which copies into `staging`), waits, and returns the staging buffer's
+/// contents.
+pub fn map_read<T: Pod>(
+    ctx: &GpuContext,
+    encoder: wgpu::CommandEncoder,
+    staging: &wgpu::Buffer,
+) -> Result<Vec<T>, GpuError> {
     ctx.queue.submit([encoder.finish()]);
     let slice = staging.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();

@@ -15,7 +15,6 @@ use crate::cpu::{StepError, StepReport};
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
-use crate::sph::timestep::time_step;
 use glam::DVec2;
 
 /// The relative residual f32 PCG is asked for at least (DESIGN.md §4: 1e-5 on the GPU).
@@ -143,23 +142,7 @@ impl GpuSolver {
     }
 
     fn next_dt(&self) -> f64 {
-        let s = &self.scene;
-        let dt = match s.time.fixed_dt {
-            Some(dt) => dt,
-            None => {
-                time_step(
-                    s.time.cfl,
-                    s.kernel.h,
-                    self.max_speed,
-                    s.nu(),
-                    s.body_force.length(),
-                    s.time.dt_max,
-                )
-                .0
-            }
-        };
-        let left = s.time.end - self.time;
-        if left > 0.0 && left < dt { left } else { dt }
+        self.scene.next_dt(self.time, self.max_speed)
     }
 
     pub fn step(&mut self) -> Result<StepReport, StepError> {

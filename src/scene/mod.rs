@@ -68,6 +68,28 @@ impl Scene {
         self.viscosity / self.density
     }
 
+    /// The dt of the next step at time `time` with fastest particle `max_speed`: the fixed
+    /// dt or the adaptive rule, shortened to land on the end time.
+    pub fn next_dt(&self, time: f64, max_speed: f64) -> f64 {
+        let t = &self.time;
+        let dt = match t.fixed_dt {
+            Some(dt) => dt,
+            None => {
+                crate::sph::timestep::time_step(
+                    t.cfl,
+                    self.kernel.h,
+                    max_speed,
+                    self.nu(),
+                    self.body_force.length(),
+                    t.dt_max,
+                )
+                .0
+            }
+        };
+        let left = t.end - time;
+        if left > 0.0 && left < dt { left } else { dt }
+    }
+
     /// Re = U L / nu with the scene's scales.
     pub fn reynolds(&self) -> f64 {
         self.speed_scale * self.length_scale / self.nu()

@@ -64,36 +64,9 @@ pub(crate) fn compute_pipeline(
     kernel: KernelKind,
     capacity: u32,
 ) -> wgpu::ComputePipeline {
-    let code = format!(
-        "{}\n{}",
-        include_str!("../../../shaders/shared/common.wgsl"),
-        source
-    );
-    let module = ctx
-        .device
-        .create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(code.into()),
-        });
-    let pipeline_layout = ctx
-        .device
-        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some(label),
-            bind_group_layouts: &[Some(layout)],
-            immediate_size: 0,
-        });
-    ctx.device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(label),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &[("KERNEL", kernel_id(kernel)), ("CAPACITY", capacity as f64)],
-                zero_initialize_workgroup_memory: false,
-            },
-            cache: None,
-        })
+    pipelines(ctx, label, source, layout, &["main"], capacity, kernel)
+        .pop()
+        .expect("one entry point")
 }
 
 /// Pipelines for several entry points of one shader (shared WGSL prepended), with the

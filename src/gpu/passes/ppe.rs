@@ -239,23 +239,7 @@ impl Pcg {
         b: &PcgBuffers,
     ) -> Result<Vec<f32>, GpuError> {
         encoder.copy_buffer_to_buffer(&b.scalars, 0, &b.staging, 0, (SCALARS * 4) as u64);
-        ctx.queue.submit([encoder.finish()]);
-        let slice = b.staging.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        ctx.wait()?;
-        rx.recv()
-            .map_err(|e| GpuError::Lost(e.to_string()))?
-            .map_err(|e| GpuError::Lost(e.to_string()))?;
-        let view = slice
-            .get_mapped_range()
-            .map_err(|e| GpuError::Lost(e.to_string()))?;
-        let out: Vec<f32> = bytemuck::cast_slice(&view).to_vec();
-        drop(view);
-        b.staging.unmap();
-        Ok(out)
+        buffers::map_read(ctx, encoder, &b.staging)
     }
 
     /// Solves for `state.pressure` (warm start from its contents), reading the residual back
