@@ -48,13 +48,8 @@ fn ghosts_match_on_the_lattice_and_off_it() {
     let scene = common::cavity(&["resolution.particles=41"]);
     let mut p = Particles::for_scene(&scene);
     compare(&ctx, &scene, &p);
-    let mut s = 99u64;
-    let mut rand = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut unit = common::uniform(99u64);
+    let mut rand = || unit() - 0.5;
     for x in &mut p.position[..p.n_fluid] {
         *x += DVec2::new(rand(), rand()) * 0.4 * scene.dx;
     }

@@ -15,13 +15,8 @@ use tangent::gpu::state::GpuState;
 /// The cavity with its fluid moved off the lattice by up to 0.3 dx (seeded).
 fn seeded(scene: &tangent::Scene) -> Particles {
     let mut p = Particles::for_scene(scene);
-    let mut s = 2024u64;
-    let mut rand = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut unit = common::uniform(2024u64);
+    let mut rand = || unit() - 0.5;
     for x in &mut p.position[..p.n_fluid] {
         *x += DVec2::new(rand(), rand()) * 0.6 * scene.dx;
     }
@@ -115,15 +110,8 @@ fn multi_level_scan_equals_the_sequential_prefix_sum() {
         return;
     };
     // 3 levels: 70001 entries -> 274 block totals -> 2 -> 1.
-    let mut s = 7u64;
-    let data: Vec<u32> = (0..70_001)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 33) % 20) as u32
-        })
-        .collect();
+    let mut unit = common::uniform(7);
+    let data: Vec<u32> = (0..70_001).map(|_| (unit() * 20.0) as u32).collect();
     let buffer = buffers::storage(&ctx, "scan test", &data, wgpu::BufferUsages::empty()).unwrap();
     let scan = tangent::gpu::passes::PrefixScan::new(&ctx, &buffer, data.len() as u32).unwrap();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());

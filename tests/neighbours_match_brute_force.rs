@@ -1,19 +1,15 @@
 //! The cell-list neighbour search finds exactly the pairs a brute-force search finds, with
 //! and without periodic axes.
 
+mod common;
+
 use glam::DVec2;
 use tangent::cpu::neighbours::NeighbourLists;
 use tangent::sph::domain::Domain;
 use tangent::sph::mbt::within;
 
 fn points(n: usize, domain: &Domain, seed: u64) -> Vec<DVec2> {
-    let mut s = seed;
-    let mut rand = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rand = common::uniform(seed);
     (0..n)
         .map(|_| domain.min + DVec2::new(rand(), rand()) * domain.size())
         .collect()

@@ -84,13 +84,7 @@ fn laplacian_and_second_derivative_of_quadratics() {
 fn trace_of_second_derivative_is_the_laplacian() {
     // Without softening the trace is Eq. 8 exactly, for any field and any particle layout.
     let k = Kernel::new(KernelKind::QuinticSpline, 0.1);
-    let mut seed = 12345u64;
-    let mut rand = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rand = common::uniform(12345u64);
     let nb: Vec<(DVec2, f64, f64)> = (0..60)
         .map(|_| {
             let r = DVec2::new(rand() - 0.5, rand() - 0.5) * 0.55;

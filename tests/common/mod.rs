@@ -83,3 +83,14 @@ pub fn h_over_dx(kind: tangent::sph::kernel::KernelKind) -> f64 {
         KernelKind::WendlandC2 => 2.0,
     }
 }
+
+/// A seeded uniform generator on [0, 1) (a 64-bit LCG): the same numbers on every machine.
+pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
