@@ -19,6 +19,8 @@ pub struct BenchRow {
     pub median_step_ms: f64,
     pub particle_steps_per_s: f64,
     pub pcg_iterations_per_step: f64,
+    /// Mean device milliseconds per stage (GPU with timestamp queries), in step order.
+    pub stage_ms: Vec<(String, f64)>,
 }
 
 /// Times `steps` steps (after `warmup` untimed ones, so that the start-up transient and
@@ -46,6 +48,7 @@ pub fn bench_one(
     for _ in 0..warmup {
         backend.step()?;
     }
+    backend.time_every_step();
     let mut times = Vec::with_capacity(steps);
     let mut iterations = 0u64;
     for _ in 0..steps {
@@ -63,6 +66,7 @@ pub fn bench_one(
         median_step_ms: median * 1e3,
         particle_steps_per_s: n as f64 / median,
         pcg_iterations_per_step: iterations as f64 / steps as f64,
+        stage_ms: backend.stage_times_ms(),
     })
 }
 
@@ -81,5 +85,16 @@ pub fn print_table(rows: &[BenchRow]) {
             r.particle_steps_per_s,
             r.pcg_iterations_per_step
         );
+        if !r.stage_ms.is_empty() {
+            let total: f64 = r.stage_ms.iter().map(|s| s.1).sum();
+            let shares: Vec<String> = r
+                .stage_ms
+                .iter()
+                .map(|(name, ms)| {
+                    format!("{name} {ms:.2} ms ({:.0} %)", 100.0 * ms / total.max(1e-12))
+                })
+                .collect();
+            println!("    GPU time per stage: {}", shares.join(", "));
+        }
     }
 }

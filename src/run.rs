@@ -20,6 +20,12 @@ pub trait Backend {
     fn adapter(&self) -> Option<crate::gpu::AdapterSummary> {
         None
     }
+    /// Mean device milliseconds per stage of a step, where the backend measures them.
+    fn stage_times_ms(&self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+    /// Measure the stage times of every step from now on (benchmarks).
+    fn time_every_step(&mut self) {}
     fn scene(&self) -> &Scene;
     fn step(&mut self) -> Result<StepReport, StepError>;
     fn time(&self) -> f64;
@@ -55,6 +61,12 @@ impl Backend for crate::gpu::solver::GpuSolver {
     }
     fn adapter(&self) -> Option<crate::gpu::AdapterSummary> {
         Some(self.ctx.adapter.clone())
+    }
+    fn stage_times_ms(&self) -> Vec<(String, f64)> {
+        crate::gpu::solver::GpuSolver::stage_times_ms(self)
+    }
+    fn time_every_step(&mut self) {
+        crate::gpu::solver::GpuSolver::time_every_step(self)
     }
     fn scene(&self) -> &Scene {
         &self.scene
@@ -289,6 +301,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         0.0
     };
     summary.kinetic_energy_j_per_m = p.kinetic_energy();
+    summary.stage_times_ms = backend.stage_times_ms().into_iter().collect();
 
     // A failed run's state is not a result: its profiles are not compared or written.
     if let (Some(Reference::Ghia1982 { reynolds }), None) = (scene.reference, &failure) {

@@ -114,7 +114,9 @@ fn summary(adapter: &wgpu::Adapter) -> AdapterSummary {
         max_compute_workgroup_size_x: limits.max_compute_workgroup_size_x,
         max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
         max_storage_buffers_per_shader_stage: limits.max_storage_buffers_per_shader_stage,
-        timestamp_query: adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+        timestamp_query: adapter.features().contains(
+            wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS,
+        ),
     }
 }
 
@@ -192,7 +194,7 @@ impl GpuContext {
         let limits = adapter.limits();
         let timestamps = summary.timestamp_query;
         let features = if timestamps {
-            wgpu::Features::TIMESTAMP_QUERY
+            wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
         } else {
             wgpu::Features::empty()
         };

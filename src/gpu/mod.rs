@@ -7,5 +7,6 @@ pub mod context;
 pub mod passes;
 pub mod solver;
 pub mod state;
+pub mod timing;
 
 pub use context::{AdapterChoice, AdapterSummary, GpuContext, GpuError, list_adapters};

@@ -9,6 +9,7 @@ use super::passes::{
     PpeAssemble, Projection, Shifting, Viscous,
 };
 use super::state::{GpuState, Scales};
+use super::timing::{PROFILE_EVERY, StageClock};
 use crate::cpu::ghosts::mbt_ghosts;
 use crate::cpu::neighbours::NeighbourLists;
 use crate::cpu::{StepError, StepReport};
@@ -21,6 +22,21 @@ use glam::DVec2;
 pub const GPU_TOLERANCE_FLOOR: f64 = 1e-5;
 /// PCG iterations between residual read-backs.
 const CHECK_EVERY: u32 = 10;
+
+/// What the stage clock times, in step order ("pressure-solve" includes the host's residual
+/// checks).
+const STAGES: &[&str] = &[
+    "neighbours",
+    "mbt-ghosts",
+    "viscous",
+    "divergence",
+    "ppe-assemble",
+    "pressure-solve",
+    "projection",
+    "shifting",
+    "advection",
+    "time-step",
+];
 
 pub struct GpuSolver {
     pub scene: Scene,
@@ -42,6 +58,9 @@ pub struct GpuSolver {
     speed_new: MaxSpeed,
     status: wgpu::Buffer,
     host: Particles,
+    clock: Option<StageClock>,
+    /// Steps between timed steps (1: every step).
+    profile_every: u64,
     max_speed: f64,
     crossings_seen: u32,
     pub time: f64,
@@ -105,6 +124,7 @@ impl GpuSolver {
         let advection = Advection::new(&ctx, kind, &state);
         let speed_new = MaxSpeed::new(&ctx, &state.velocity, state.n_total)?;
         let status = buffers::storage(&ctx, "status", &[0u32; 4], wgpu::BufferUsages::empty())?;
+        let clock = StageClock::new(&ctx, STAGES);
         let max_speed = host.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
         let params = state.step;
         Ok(GpuSolver {
@@ -127,6 +147,8 @@ impl GpuSolver {
             speed_new,
             status,
             host,
+            clock,
+            profile_every: PROFILE_EVERY,
             max_speed,
             crossings_seen: 0,
             time,
@@ -162,16 +184,31 @@ impl GpuSolver {
             .queue
             .write_buffer(&self.state.params, 0, bytemuck::bytes_of(&self.params));
         let st = &self.state;
+        let clock = self
+            .clock
+            .as_ref()
+            .filter(|_| step % self.profile_every == 1 % self.profile_every);
+        let mark = |encoder: &mut wgpu::CommandEncoder, k: usize| {
+            if let Some(c) = clock {
+                c.mark(encoder, k);
+            }
+        };
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        mark(&mut encoder, 0);
         self.search.record(&mut encoder);
+        mark(&mut encoder, 1);
         if let Some(g) = &self.ghosts {
             g.record(&mut encoder);
         }
+        mark(&mut encoder, 2);
         self.viscous.0.record(&mut encoder, &self.viscous.1, st);
+        mark(&mut encoder, 3);
         self.divergence
             .0
             .record(&mut encoder, &self.divergence.1, st);
+        mark(&mut encoder, 4);
         self.assemble.0.record(&mut encoder, &self.assemble.1, st);
+        mark(&mut encoder, 5);
         self.ctx.queue.submit([encoder.finish()]);
         let tolerance = s.tolerance.max(GPU_TOLERANCE_FLOOR);
         let pcg = self
@@ -191,9 +228,11 @@ impl GpuSolver {
             .map_err(|e| gpu_error(step, e))?;
 
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        mark(&mut encoder, 6);
         self.projection
             .0
             .record(&mut encoder, &self.projection.1, st);
+        mark(&mut encoder, 7);
         match &self.shifting {
             Some(shifting) => {
                 self.speed_projected.record(&mut encoder);
@@ -210,8 +249,11 @@ impl GpuSolver {
                 encoder.clear_buffer(&st.shift, 0, None);
             }
         }
+        mark(&mut encoder, 8);
         self.advection.record(&mut encoder, st);
+        mark(&mut encoder, 9);
         self.speed_new.record(&mut encoder);
+        mark(&mut encoder, 10);
         encoder.copy_buffer_to_buffer(&self.speed_new.result, 0, &self.status, 0, 4);
         encoder.copy_buffer_to_buffer(&st.crossings, 0, &self.status, 4, 4);
         encoder.copy_buffer_to_buffer(&self.search.overflow, 0, &self.status, 8, 4);
@@ -221,6 +263,10 @@ impl GpuSolver {
         self.ctx.queue.submit([encoder.finish()]);
         let status: Vec<u32> =
             buffers::read(&self.ctx, &self.status, 4).map_err(|e| gpu_error(step, e))?;
+        let timed = clock.is_some();
+        if timed && let Some(c) = self.clock.as_mut() {
+            c.collect(&self.ctx).map_err(|e| gpu_error(step, e))?;
+        }
         let max_speed = f32::from_bits(status[0]) as f64 * self.scales.speed;
         if status[2] > 0 {
             return Err(StepError::Gpu {
@@ -257,6 +303,19 @@ impl GpuSolver {
             wall_crossings: crossings as usize,
             ghosts: 0,
         })
+    }
+
+    /// Times every step from now on, forgetting the steps timed so far (for benchmarks).
+    pub fn time_every_step(&mut self) {
+        self.profile_every = 1;
+        if let Some(c) = self.clock.as_mut() {
+            c.reset();
+        }
+    }
+
+    /// Mean GPU milliseconds per stage over the timed steps (empty without timestamps).
+    pub fn stage_times_ms(&self) -> Vec<(String, f64)> {
+        self.clock.as_ref().map(|c| c.mean_ms()).unwrap_or_default()
     }
 
     /// The current state, downloaded into SI units.

@@ -33,6 +33,9 @@ pub struct Summary {
     /// Relative change of kinetic energy over the last steady-state window.
     pub steady_change: Option<f64>,
     pub errors: Option<serde_json::Value>,
+    /// Mean device milliseconds per stage of a timed step (GPU with timestamp queries; one
+    /// step in 16 is timed).
+    pub stage_times_ms: std::collections::BTreeMap<String, f64>,
     pub plan: Vec<String>,
 }
 
