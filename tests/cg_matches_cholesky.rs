@@ -9,10 +9,7 @@ use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
 
 #[test]
 fn cg_equals_cholesky() {
-    let mut solver = CpuSolver::new(common::cavity(&["resolution.particles=31"]));
-    for _ in 0..10 {
-        solver.step().unwrap();
-    }
+    let solver = common::cavity_after(10, &["resolution.particles=31"]);
     let (nl, gl) = solver.neighbourhood().unwrap();
     let s = &solver.scene;
     let nb = Neighbourhood::of(&solver, &nl, &gl);

@@ -16,13 +16,10 @@ use tangent::gpu::state::{GpuState, Scales};
 
 /// A cavity after 20 CPU steps: particles off the lattice, every ghost kind in use.
 fn seeded() -> (CpuSolver, NeighbourLists, GhostLists, f64) {
-    let mut solver = CpuSolver::new(common::cavity(&[
-        "resolution.particles=31",
-        "fluid.body_force=[1e-6, -2e-6]",
-    ]));
-    for _ in 0..20 {
-        solver.step().unwrap();
-    }
+    let solver = common::cavity_after(
+        20,
+        &["resolution.particles=31", "fluid.body_force=[1e-6, -2e-6]"],
+    );
     let (nl, gl) = solver.neighbourhood().unwrap();
     let dt = solver.next_dt();
     (solver, nl, gl, dt)

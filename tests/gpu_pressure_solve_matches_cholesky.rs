@@ -4,7 +4,6 @@
 
 mod common;
 
-use tangent::cpu::CpuSolver;
 use tangent::cpu::ppe::{assemble, cholesky_solve};
 use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
 use tangent::gpu::buffers;
@@ -16,13 +15,10 @@ fn assembly_and_pcg_match_the_cpu() {
     let Some(ctx) = common::gpu("assembly_and_pcg_match_the_cpu") else {
         return;
     };
-    let mut solver = CpuSolver::new(common::cavity(&[
-        "resolution.particles=31",
-        "fluid.body_force=[1e-6, -2e-6]",
-    ]));
-    for _ in 0..20 {
-        solver.step().unwrap();
-    }
+    let solver = common::cavity_after(
+        20,
+        &["resolution.particles=31", "fluid.body_force=[1e-6, -2e-6]"],
+    );
     let (nl, gl) = solver.neighbourhood().unwrap();
     let s = &solver.scene;
     let nb = Neighbourhood::of(&solver, &nl, &gl);

@@ -36,10 +36,7 @@ fn symmetric_on_the_initial_lattice() {
 
 #[test]
 fn symmetric_after_particles_moved() {
-    let mut solver = CpuSolver::new(common::cavity(&["resolution.particles=31"]));
-    for _ in 0..40 {
-        solver.step().unwrap();
-    }
+    let solver = common::cavity_after(40, &["resolution.particles=31"]);
     check(&solver);
 }
 

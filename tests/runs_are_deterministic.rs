@@ -2,18 +2,13 @@
 
 mod common;
 
-use tangent::cpu::CpuSolver;
-
 fn run(threads: usize) -> (Vec<[u64; 2]>, Vec<u64>) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let mut solver = CpuSolver::new(common::cavity(&["resolution.particles=31"]));
-        for _ in 0..30 {
-            solver.step().unwrap();
-        }
+        let solver = common::cavity_after(30, &["resolution.particles=31"]);
         let p = &solver.particles;
         (
             p.position

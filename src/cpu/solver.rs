@@ -17,7 +17,6 @@ pub struct StepReport {
     pub pcg: PcgReport,
     /// Fluid particles the wall-crossing guard put back this step.
     pub wall_crossings: usize,
-    pub ghosts: usize,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -154,7 +153,6 @@ impl CpuSolver {
         check(&position, "advection")?;
         check(&v, "advection")?;
 
-        let ghosts = gl.ghosts.len();
         let p = &mut self.particles;
         p.position = position;
         p.velocity = v;
@@ -165,7 +163,6 @@ impl CpuSolver {
             dt,
             pcg,
             wall_crossings: crossings.len(),
-            ghosts,
         })
     }
 }

@@ -301,7 +301,6 @@ impl GpuSolver {
             dt,
             pcg,
             wall_crossings: crossings as usize,
-            ghosts: 0,
         })
     }
 

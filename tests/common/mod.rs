@@ -94,3 +94,13 @@ pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
         (s >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+/// The shipped cavity with overrides after `steps` CPU steps: particles off the lattice,
+/// the seeded input of the GPU-against-CPU and solver tests.
+pub fn cavity_after(steps: usize, overrides: &[&str]) -> tangent::cpu::CpuSolver {
+    let mut solver = tangent::cpu::CpuSolver::new(cavity(overrides));
+    for _ in 0..steps {
+        solver.step().expect("a cavity step");
+    }
+    solver
+}

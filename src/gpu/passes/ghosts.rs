@@ -1,7 +1,7 @@
 //! `shaders/mbt_ghosts.wgsl`: the MBT ghosts on the device, compacted by a prefix scan of
 //! the counts. CPU twin: [`crate::cpu::ghosts::mbt_ghosts`].
 
-use super::{Binding, PrefixScan, bind_group, bind_group_layout, groups, pipelines};
+use super::{Binding, PrefixScan, bind_group, bind_group_layout, dispatch, groups, pipelines};
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::GpuState;
@@ -68,23 +68,19 @@ impl MbtGhosts {
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.clear_buffer(&self.overflow, 0, None);
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("count_ghosts"),
-                timestamp_writes: None,
-            });
-            pass.set_bind_group(0, &self.bind, &[]);
-            pass.set_pipeline(&self.count);
-            pass.dispatch_workgroups(groups(self.n_fluid + 1), 1, 1);
-        }
+        dispatch(
+            encoder,
+            "count_ghosts",
+            &self.bind,
+            &[(&self.count, groups(self.n_fluid + 1))],
+        );
         self.scan.record(encoder);
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("fill_ghosts"),
-            timestamp_writes: None,
-        });
-        pass.set_bind_group(0, &self.bind, &[]);
-        pass.set_pipeline(&self.fill);
-        pass.dispatch_workgroups(groups(self.n_fluid), 1, 1);
+        dispatch(
+            encoder,
+            "fill_ghosts",
+            &self.bind,
+            &[(&self.fill, groups(self.n_fluid))],
+        );
     }
 
     /// Ghosts needed beyond the buffer in the last pass (0: none).

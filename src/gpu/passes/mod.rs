@@ -147,6 +147,24 @@ fn kernel_id(kernel: KernelKind) -> f64 {
     }
 }
 
+/// Records one compute pass that binds `bind` and runs each (pipeline, workgroups) in turn.
+pub(crate) fn dispatch(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    bind: &wgpu::BindGroup,
+    steps: &[(&wgpu::ComputePipeline, u32)],
+) {
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some(label),
+        timestamp_writes: None,
+    });
+    pass.set_bind_group(0, bind, &[]);
+    for (pipeline, workgroups) in steps {
+        pass.set_pipeline(pipeline);
+        pass.dispatch_workgroups(*workgroups, 1, 1);
+    }
+}
+
 /// Workgroups of 64 to cover `n` invocations.
 pub(crate) fn groups(n: u32) -> u32 {
     n.div_ceil(64).max(1)

@@ -3,28 +3,12 @@
 //! [`crate::cpu::stages::shifting`], [`crate::cpu::stages::advection`] and the maximum in
 //! [`crate::cpu::CpuSolver::next_dt`].
 
-use super::{Binding, bind_group, bind_group_layout, groups, pipelines};
+use super::{Binding, bind_group, bind_group_layout, dispatch, groups, pipelines};
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::GpuState;
 use crate::sph::kernel::KernelKind;
 use bytemuck::{Pod, Zeroable};
-
-fn one_pass(
-    encoder: &mut wgpu::CommandEncoder,
-    label: &str,
-    pipeline: &wgpu::ComputePipeline,
-    bind: &wgpu::BindGroup,
-    workgroups: u32,
-) {
-    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-        label: Some(label),
-        timestamp_writes: None,
-    });
-    pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, bind, &[]);
-    pass.dispatch_workgroups(workgroups, 1, 1);
-}
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -92,14 +76,13 @@ impl MaxSpeed {
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
-        one_pass(
+        dispatch(
             encoder,
             "partial_max",
-            &self.partial,
             &self.bind,
-            self.groups,
+            &[(&self.partial, self.groups)],
         );
-        one_pass(encoder, "final_max", &self.last, &self.bind, 1);
+        dispatch(encoder, "final_max", &self.bind, &[(&self.last, 1)]);
     }
 }
 
@@ -176,12 +159,11 @@ impl Shifting {
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, s: &GpuState) {
-        one_pass(
+        dispatch(
             encoder,
             "shifting",
-            &self.pipeline,
             &self.bind,
-            groups(s.n_total),
+            &[(&self.pipeline, groups(s.n_total))],
         );
     }
 }
@@ -233,12 +215,11 @@ impl Advection {
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, s: &GpuState) {
-        one_pass(
+        dispatch(
             encoder,
             "advection",
-            &self.pipeline,
             &self.bind,
-            groups(s.n_total),
+            &[(&self.pipeline, groups(s.n_total))],
         );
         let bytes = s.n_total as u64 * 8;
         encoder.copy_buffer_to_buffer(&s.position_next, 0, &s.position, 0, bytes);

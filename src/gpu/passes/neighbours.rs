@@ -2,7 +2,7 @@
 //! lists on the device. CPU twins: [`crate::cpu::neighbours::CellGrid`] and
 //! [`crate::cpu::neighbours::NeighbourLists`].
 
-use super::{Binding, bind_group, bind_group_layout, pipelines};
+use super::{Binding, bind_group, bind_group_layout, dispatch, pipelines};
 use crate::cpu::neighbours::CellGrid;
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
@@ -220,27 +220,24 @@ impl NeighbourSearch {
         encoder.clear_buffer(&self.cursor, 0, None);
         encoder.clear_buffer(&self.overflow, 0, None);
         let (n, cells) = (self.params.n, self.params.cells);
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("cell_keys"),
-                timestamp_writes: None,
-            });
-            pass.set_bind_group(0, &self.bind, &[]);
-            pass.set_pipeline(&self.cell_keys);
-            pass.dispatch_workgroups(n.div_ceil(WORKGROUP).max(1), 1, 1);
-        }
+        let per_particle = n.div_ceil(WORKGROUP).max(1);
+        dispatch(
+            encoder,
+            "cell_keys",
+            &self.bind,
+            &[(&self.cell_keys, per_particle)],
+        );
         self.scan.record(encoder);
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("neighbour lists"),
-            timestamp_writes: None,
-        });
-        pass.set_bind_group(0, &self.bind, &[]);
-        pass.set_pipeline(&self.scatter);
-        pass.dispatch_workgroups(n.div_ceil(WORKGROUP).max(1), 1, 1);
-        pass.set_pipeline(&self.sort_cells);
-        pass.dispatch_workgroups(cells.div_ceil(WORKGROUP).max(1), 1, 1);
-        pass.set_pipeline(&self.build_lists);
-        pass.dispatch_workgroups(n.div_ceil(64).max(1), 1, 1);
+        dispatch(
+            encoder,
+            "neighbour lists",
+            &self.bind,
+            &[
+                (&self.scatter, per_particle),
+                (&self.sort_cells, cells.div_ceil(WORKGROUP).max(1)),
+                (&self.build_lists, n.div_ceil(64).max(1)),
+            ],
+        );
     }
 
     /// The largest neighbour count found beyond the capacity in the last search (0: none).

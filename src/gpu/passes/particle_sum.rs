@@ -3,7 +3,7 @@
 //! [`crate::cpu::stages`]; they share the pipeline plumbing here, and differ in the buffers
 //! they bind.
 
-use super::{Binding, bind_group, bind_group_layout, compute_pipeline, groups};
+use super::{Binding, bind_group, bind_group_layout, compute_pipeline, dispatch, groups};
 use crate::gpu::context::GpuContext;
 use crate::gpu::state::GpuState;
 use crate::sph::kernel::KernelKind;
@@ -43,13 +43,12 @@ impl ParticlePass {
     }
 
     fn record(&self, encoder: &mut wgpu::CommandEncoder, bind: &wgpu::BindGroup, invocations: u32) {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(self.label),
-            timestamp_writes: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, bind, &[]);
-        pass.dispatch_workgroups(groups(invocations), 1, 1);
+        dispatch(
+            encoder,
+            self.label,
+            bind,
+            &[(&self.pipeline, groups(invocations))],
+        );
     }
 }
 

@@ -2,7 +2,9 @@
 //! device and its Jacobi-preconditioned CG. CPU twins: [`crate::cpu::ppe::assemble`] and
 //! [`crate::cpu::ppe::pcg`].
 
-use super::{Binding, bind_group, bind_group_layout, compute_pipeline, groups, pipelines};
+use super::{
+    Binding, bind_group, bind_group_layout, compute_pipeline, dispatch, groups, pipelines,
+};
 use crate::cpu::ppe::PcgReport;
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
@@ -58,13 +60,12 @@ impl PpeAssemble {
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, bind: &wgpu::BindGroup, s: &GpuState) {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("ppe_assemble"),
-            timestamp_writes: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, bind, &[]);
-        pass.dispatch_workgroups(groups(s.n_total), 1, 1);
+        dispatch(
+            encoder,
+            "ppe_assemble",
+            bind,
+            &[(&self.pipeline, groups(s.n_total))],
+        );
     }
 }
 
@@ -221,15 +222,7 @@ impl Pcg {
         bind: &wgpu::BindGroup,
         steps: &[(&wgpu::ComputePipeline, u32)],
     ) {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("pcg"),
-            timestamp_writes: None,
-        });
-        pass.set_bind_group(0, bind, &[]);
-        for (pipeline, groups) in steps {
-            pass.set_pipeline(pipeline);
-            pass.dispatch_workgroups(*groups, 1, 1);
-        }
+        dispatch(encoder, "pcg", bind, steps);
     }
 
     fn read_scalars(
