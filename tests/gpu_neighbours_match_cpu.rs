@@ -1,6 +1,7 @@
 //! The GPU cell sort equals the CPU's stable counting sort bit for bit, and the GPU
 //! neighbour lists equal the CPU's except for pairs within f32 round-off of the support
-//! radius (which carry no kernel weight).
+//! radius (which carry no kernel weight); the reorder pass gathers the fluid in the CPU's
+//! cell order.
 
 mod common;
 
@@ -9,7 +10,7 @@ use tangent::Particles;
 use tangent::cpu::ghosts::mbt_ghosts;
 use tangent::cpu::neighbours::{CellGrid, NeighbourLists};
 use tangent::gpu::buffers;
-use tangent::gpu::passes::NeighbourSearch;
+use tangent::gpu::passes::{NeighbourSearch, Reorder};
 use tangent::gpu::state::GpuState;
 
 /// The cavity with its fluid moved off the lattice by up to 0.3 dx (seeded).
@@ -79,6 +80,51 @@ fn sort_and_lists_match_the_cpu() {
         "neighbour lists: {} rows equal but for {borderline} pairs at the support radius",
         p.len()
     );
+}
+
+#[test]
+fn reorder_gathers_the_fluid_in_cell_order() {
+    let Some(ctx) = common::gpu("reorder_gathers_the_fluid_in_cell_order") else {
+        return;
+    };
+    let scene = common::cavity(&["resolution.particles=41"]);
+    let mut p = seeded(&scene);
+    let mut unit = common::uniform(99u64);
+    for v in &mut p.velocity[..p.n_fluid] {
+        *v = DVec2::new(unit(), unit());
+    }
+    let support = scene.kernel.support();
+    let grid = CellGrid::build(&scene.domain, support, &p.position);
+    let cap = NeighbourLists::capacity_for(support / scene.dx);
+    let nl = NeighbourLists::build(&scene.domain, support, &p.position, cap).unwrap();
+    let gl = mbt_ghosts(&p, &nl, &scene.domain, support);
+    let state = GpuState::upload(&ctx, &scene, &p, &nl, &gl, 1.0).unwrap();
+    let n = p.len();
+    let before: Vec<[f32; 2]> = buffers::read(&ctx, &state.position, n).unwrap();
+    let v_before: Vec<[f32; 2]> = buffers::read(&ctx, &state.velocity, n).unwrap();
+    let search = NeighbourSearch::new(&ctx, &scene, &state).unwrap();
+    let reorder = Reorder::new(&ctx, &state, &search.order).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    search.record(&mut encoder);
+    reorder.record(&mut encoder, &state);
+    ctx.queue.submit([encoder.finish()]);
+
+    let id: Vec<u32> = buffers::read(&ctx, &state.id, n).unwrap();
+    assert_eq!(id[..p.n_fluid], grid.fluid_order(p.n_fluid), "fluid order");
+    assert!(
+        id[p.n_fluid..]
+            .iter()
+            .zip(p.n_fluid as u32..)
+            .all(|(a, b)| *a == b),
+        "wall particles stay in place"
+    );
+    assert_ne!(id[..p.n_fluid], (0..p.n_fluid as u32).collect::<Vec<_>>());
+    let after: Vec<[f32; 2]> = buffers::read(&ctx, &state.position, n).unwrap();
+    let v_after: Vec<[f32; 2]> = buffers::read(&ctx, &state.velocity, n).unwrap();
+    for (k, &i) in id.iter().enumerate() {
+        assert_eq!(after[k], before[i as usize], "position of {i}");
+        assert_eq!(v_after[k], v_before[i as usize], "velocity of {i}");
+    }
 }
 
 #[test]

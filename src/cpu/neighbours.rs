@@ -88,6 +88,15 @@ impl CellGrid {
     pub fn order(&self) -> &[u32] {
         &self.order
     }
+    /// The first `n_fluid` particles (the fluid) in cell order: the permutation the GPU's
+    /// reorder pass applies, new index k taking particle `fluid_order(n)[k]`.
+    pub fn fluid_order(&self, n_fluid: usize) -> Vec<u32> {
+        self.order
+            .iter()
+            .copied()
+            .filter(|&i| (i as usize) < n_fluid)
+            .collect()
+    }
     /// `start()[c]..start()[c + 1]` indexes `order()` for cell c.
     pub fn start(&self) -> &[u32] {
         &self.start

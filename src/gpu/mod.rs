@@ -10,3 +10,4 @@ pub mod state;
 pub mod timing;
 
 pub use context::{AdapterChoice, AdapterSummary, GpuContext, GpuError, list_adapters};
+pub use solver::GpuSolver;

@@ -6,7 +6,7 @@ use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
     Advection, Divergence, MaxSpeed, MbtGhosts, NeighbourSearch, Pcg, PcgBuffers, PcgLimits,
-    PpeAssemble, Projection, Shifting, Viscous,
+    PpeAssemble, Projection, Reorder, Shifting, Viscous,
 };
 use super::state::{GpuState, Scales};
 use super::timing::{PROFILE_EVERY, StageClock};
@@ -22,10 +22,14 @@ use glam::DVec2;
 pub const GPU_TOLERANCE_FLOOR: f64 = 1e-5;
 /// PCG iterations between residual read-backs.
 const CHECK_EVERY: u32 = 10;
+/// Steps between reorderings of the fluid by cell. Particles move less than a quarter of h
+/// a step (the CFL limit), so the order stays close to sorted in between.
+pub const REORDER_EVERY: u64 = 8;
 
 /// What the stage clock times, in step order ("pressure-solve" includes the host's residual
 /// checks).
 const STAGES: &[&str] = &[
+    "reorder",
     "neighbours",
     "mbt-ghosts",
     "viscous",
@@ -46,6 +50,7 @@ pub struct GpuSolver {
     scales: Scales,
     params: StepParams,
     search: NeighbourSearch,
+    reorder: Reorder,
     ghosts: Option<MbtGhosts>,
     viscous: (Viscous, wgpu::BindGroup),
     divergence: (Divergence, wgpu::BindGroup),
@@ -61,6 +66,8 @@ pub struct GpuSolver {
     clock: Option<StageClock>,
     /// Steps between timed steps (1: every step).
     profile_every: u64,
+    /// Steps between reorderings by cell (0: never).
+    reorder_every: u64,
     max_speed: f64,
     crossings_seen: u32,
     pub time: f64,
@@ -101,6 +108,7 @@ impl GpuSolver {
         let kind = scene.kernel.kind;
         let cap = state.capacity;
         let search = NeighbourSearch::new(&ctx, &scene, &state)?;
+        let reorder = Reorder::new(&ctx, &state, &search.order)?;
         let ghosts = if plan.has(Stage::MbtGhosts) {
             Some(MbtGhosts::new(&ctx, kind, &state)?)
         } else {
@@ -135,6 +143,7 @@ impl GpuSolver {
             scales,
             params,
             search,
+            reorder,
             ghosts,
             viscous: (viscous, viscous_bind),
             divergence: (divergence, divergence_bind),
@@ -149,6 +158,7 @@ impl GpuSolver {
             host,
             clock,
             profile_every: PROFILE_EVERY,
+            reorder_every: REORDER_EVERY,
             max_speed,
             crossings_seen: 0,
             time,
@@ -195,20 +205,25 @@ impl GpuSolver {
         };
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         mark(&mut encoder, 0);
-        self.search.record(&mut encoder);
+        // The sort of the step before is current until this step's search replaces it.
+        if step > 1 && self.reorder_every > 0 && (step - 1) % self.reorder_every == 0 {
+            self.reorder.record(&mut encoder, st);
+        }
         mark(&mut encoder, 1);
+        self.search.record(&mut encoder);
+        mark(&mut encoder, 2);
         if let Some(g) = &self.ghosts {
             g.record(&mut encoder);
         }
-        mark(&mut encoder, 2);
-        self.viscous.0.record(&mut encoder, &self.viscous.1, st);
         mark(&mut encoder, 3);
+        self.viscous.0.record(&mut encoder, &self.viscous.1, st);
+        mark(&mut encoder, 4);
         self.divergence
             .0
             .record(&mut encoder, &self.divergence.1, st);
-        mark(&mut encoder, 4);
-        self.assemble.0.record(&mut encoder, &self.assemble.1, st);
         mark(&mut encoder, 5);
+        self.assemble.0.record(&mut encoder, &self.assemble.1, st);
+        mark(&mut encoder, 6);
         self.ctx.queue.submit([encoder.finish()]);
         let tolerance = s.tolerance.max(GPU_TOLERANCE_FLOOR);
         let pcg = self
@@ -228,11 +243,11 @@ impl GpuSolver {
             .map_err(|e| gpu_error(step, e))?;
 
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
-        mark(&mut encoder, 6);
+        mark(&mut encoder, 7);
         self.projection
             .0
             .record(&mut encoder, &self.projection.1, st);
-        mark(&mut encoder, 7);
+        mark(&mut encoder, 8);
         match &self.shifting {
             Some(shifting) => {
                 self.speed_projected.record(&mut encoder);
@@ -249,11 +264,11 @@ impl GpuSolver {
                 encoder.clear_buffer(&st.shift, 0, None);
             }
         }
-        mark(&mut encoder, 8);
-        self.advection.record(&mut encoder, st);
         mark(&mut encoder, 9);
-        self.speed_new.record(&mut encoder);
+        self.advection.record(&mut encoder, st);
         mark(&mut encoder, 10);
+        self.speed_new.record(&mut encoder);
+        mark(&mut encoder, 11);
         encoder.copy_buffer_to_buffer(&self.speed_new.result, 0, &self.status, 0, 4);
         encoder.copy_buffer_to_buffer(&st.crossings, 0, &self.status, 4, 4);
         encoder.copy_buffer_to_buffer(&self.search.overflow, 0, &self.status, 8, 4);
@@ -304,6 +319,12 @@ impl GpuSolver {
         })
     }
 
+    /// Reorders the fluid by cell every `steps` steps (0: never), in place of
+    /// [`REORDER_EVERY`]; for measuring what memory locality is worth.
+    pub fn set_reorder_every(&mut self, steps: u64) {
+        self.reorder_every = steps;
+    }
+
     /// Times every step from now on, forgetting the steps timed so far (for benchmarks).
     pub fn time_every_step(&mut self) {
         self.profile_every = 1;
@@ -321,6 +342,7 @@ impl GpuSolver {
     pub fn download(&mut self) -> Result<&Particles, GpuError> {
         let st = &self.state;
         let n = st.n_total as usize;
+        let id: Vec<u32> = buffers::read(&self.ctx, &st.id, n)?;
         let pos: Vec<[f32; 2]> = buffers::read(&self.ctx, &st.position, n)?;
         let vel = st.read_velocity(&self.ctx, &st.velocity, self.scales)?;
         let pressure = st.read_scalar(
@@ -328,12 +350,15 @@ impl GpuSolver {
             &st.pressure,
             self.scene.density * self.scales.speed * self.scales.speed,
         )?;
+        // Back into the host's order, undoing the reorder pass.
         let h = &mut self.host;
-        for (x, p) in h.position.iter_mut().zip(&pos) {
-            *x = self.scales.origin + DVec2::new(p[0] as f64, p[1] as f64) * self.scales.length;
+        for (k, &i) in id.iter().enumerate() {
+            let (i, p) = (i as usize, pos[k]);
+            h.position[i] =
+                self.scales.origin + DVec2::new(p[0] as f64, p[1] as f64) * self.scales.length;
+            h.velocity[i] = vel[k];
+            h.pressure[i] = pressure[k];
         }
-        h.velocity = vel;
-        h.pressure = pressure;
         Ok(&self.host)
     }
 }

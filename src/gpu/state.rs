@@ -57,6 +57,8 @@ pub struct GpuState {
     pub position_next: wgpu::Buffer,
     /// Wall crossings the guard counted since the buffer was cleared.
     pub crossings: wgpu::Buffer,
+    /// Each particle's index in the host's order (the reorder pass permutes the fluid).
+    pub id: wgpu::Buffer,
 }
 
 /// The ghost buffer holds twice the ghosts of the first state and then some: the GPU
@@ -165,6 +167,7 @@ impl GpuState {
             shift: buffers::storage(ctx, "shift", &vec![[0.0f32; 2]; p.len()], none)?,
             position_next: buffers::storage(ctx, "position_next", &position, none)?,
             crossings: buffers::storage(ctx, "crossings", &[0u32], none)?,
+            id: buffers::storage(ctx, "id", &(0..p.len() as u32).collect::<Vec<_>>(), none)?,
         })
     }
 

@@ -6,12 +6,14 @@ mod motion;
 mod neighbours;
 mod particle_sum;
 mod ppe;
+mod reorder;
 
 pub use ghosts::MbtGhosts;
 pub use motion::{Advection, MaxSpeed, ShiftParams, Shifting};
 pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgLimits, PcgParams, PpeAssemble};
+pub use reorder::Reorder;
 
 use super::context::GpuContext;
 use crate::sph::kernel::KernelKind;
