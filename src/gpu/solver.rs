@@ -206,7 +206,7 @@ impl GpuSolver {
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         mark(&mut encoder, 0);
         // The sort of the step before is current until this step's search replaces it.
-        if step > 1 && self.reorder_every > 0 && (step - 1) % self.reorder_every == 0 {
+        if step > 1 && self.reorder_every > 0 && (step - 1).is_multiple_of(self.reorder_every) {
             self.reorder.record(&mut encoder, st);
         }
         mark(&mut encoder, 1);
