@@ -5,13 +5,11 @@ use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tangent::Particles;
-use tangent::cpu::CpuSolver;
 use tangent::gpu::AdapterChoice;
-use tangent::gpu::solver::GpuSolver;
 use tangent::plan::Plan;
-use tangent::run::Backend;
-use tangent::run::{RunOptions, run};
+use tangent::run::{BackendChoice, RunOptions, make_backend, run};
 use tangent::scene::Scene;
+use tangent::validate::convergence::{SweepError, format_table, sweep};
 
 #[derive(Parser)]
 #[command(
@@ -34,6 +32,36 @@ enum Command {
     Info,
     /// Time the cavity step at several particle counts; writes bench.json.
     Bench(BenchArgs),
+    /// Run a benchmark at several resolutions and compare it with its reference:
+    /// `poiseuille`, `couette`, `taylor-green` (convergence orders) or `cylinder`.
+    Validate(ValidateArgs),
+}
+
+#[derive(Args)]
+struct ValidateArgs {
+    /// `poiseuille`, `couette`, `taylor-green` or `cylinder`.
+    benchmark: String,
+    /// The case file (default: cases/<benchmark>.toml).
+    #[arg(long)]
+    case: Option<PathBuf>,
+    /// Spacings across the reference length, comma-separated (default 10,20,40).
+    #[arg(long, value_delimiter = ',', default_value = "10,20,40")]
+    resolutions: Vec<u32>,
+    /// Override any case value in every run (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Read the runs that already finished under the output folder instead of running them.
+    #[arg(long)]
+    reuse: bool,
+    #[arg(long, value_enum, default_value_t = BackendChoice::Cpu)]
+    backend: BackendChoice,
+    #[arg(long, value_name = "NAME")]
+    adapter: Option<String>,
+    /// Output folder (default: out/validate-<benchmark>).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -92,13 +120,6 @@ struct RunArgs {
     /// Take the GPU adapter whose name contains this text (see `tangent info`).
     #[arg(long, value_name = "NAME")]
     adapter: Option<String>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-enum BackendChoice {
-    Cpu,
-    Gpu,
-    Auto,
 }
 
 impl CaseArgs {
@@ -166,6 +187,43 @@ fn real_main() -> Result<()> {
             tangent::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
             println!("wrote {}", path.display());
         }
+        Command::Validate(args) => {
+            let out = args.out.clone().unwrap_or_else(|| {
+                PathBuf::from("out").join(format!("validate-{}", args.benchmark))
+            });
+            match args.benchmark.as_str() {
+                "poiseuille" | "couette" | "taylor-green" => {
+                    let case = args
+                        .case
+                        .clone()
+                        .unwrap_or_else(|| PathBuf::from(format!("cases/{}.toml", args.benchmark)));
+                    let quiet = args.quiet;
+                    let mut backend = |scene: Scene| {
+                        if !quiet {
+                            eprintln!("validate: {} at dx = {:e} m", scene.name, scene.dx);
+                        }
+                        make_backend(scene, args.backend, args.adapter.as_deref(), &|m: &str| {
+                            eprintln!("{m}")
+                        })
+                        .map_err(|e| SweepError::Run(e.to_string()))
+                    };
+                    let rows = sweep(
+                        &case,
+                        &args.resolutions,
+                        &args.set,
+                        &out,
+                        args.reuse,
+                        &mut backend,
+                        !args.quiet,
+                    )?;
+                    print!("{}", format_table(&rows));
+                    println!("wrote {}", out.join("convergence.csv").display());
+                }
+                other => bail!(
+                    "validate: unknown benchmark `{other}`; expected poiseuille, couette, taylor-green or cylinder"
+                ),
+            }
+        }
         Command::Info => {
             println!("CPU backend: {} threads", rayon::current_num_threads());
             let adapters = tangent::gpu::list_adapters();
@@ -196,24 +254,13 @@ fn real_main() -> Result<()> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-            let choice = match (&args.adapter, args.backend) {
-                (Some(name), _) => AdapterChoice::Named(name.clone()),
-                (None, BackendChoice::Auto) => AdapterChoice::Hardware,
-                (None, _) => AdapterChoice::Best,
-            };
-            let mut backend: Box<dyn Backend> = match args.backend {
-                BackendChoice::Cpu if args.adapter.is_none() => Box::new(CpuSolver::new(scene)),
-                BackendChoice::Auto => match GpuSolver::new(scene.clone(), &choice) {
-                    Ok(gpu) => Box::new(gpu),
-                    Err(e) => {
-                        if !args.quiet {
-                            eprintln!("auto: {e}; running on the CPU");
-                        }
-                        Box::new(CpuSolver::new(scene))
+            let quiet = args.quiet;
+            let mut backend =
+                make_backend(scene, args.backend, args.adapter.as_deref(), &|m: &str| {
+                    if !quiet {
+                        eprintln!("{m}");
                     }
-                },
-                _ => Box::new(GpuSolver::new(scene, &choice)?),
-            };
+                })?;
             if !args.quiet {
                 let n = Particles::for_scene(backend.scene());
                 eprintln!(
@@ -251,7 +298,12 @@ fn real_main() -> Result<()> {
                 summary.wall_crossings
             );
             if let Some(e) = &summary.errors {
-                println!("errors against the reference: {e}");
+                // The per-sample list stays in summary.json.
+                let mut brief = e.clone();
+                if let Some(o) = brief.as_object_mut() {
+                    o.remove("samples");
+                }
+                println!("errors against the reference: {brief}");
             }
             if summary.ppe_unconverged_steps > 0 {
                 bail!(

@@ -3,8 +3,8 @@
 //! Fluid particles come first, `0..n_fluid`; wall particles follow, `n_fluid..len()`. A GPU
 //! run downloads into the same struct for output and diagnostics.
 
-use crate::scene::Scene;
-use crate::scene::geometry::{fluid_lattice, wall_particles};
+use crate::scene::geometry::{fluid_mass, fluid_particles, wall_particles};
+use crate::scene::{Reference, Scene};
 use crate::sph::boundary::WallCondition;
 use glam::DVec2;
 
@@ -22,28 +22,44 @@ pub struct Particles {
 }
 
 impl Particles {
-    /// The initial state of a scene: fluid lattice at rest, wall particles at the spacing,
-    /// every particle carrying rho dx^2.
+    /// The initial state of a scene: fluid lattice at rest (or in the exact solution's
+    /// initial flow), rings of fluid around circles, wall particles at the spacing. Wall
+    /// particles carry rho dx^2; the fluid shares the fluid's mass evenly
+    /// ([`fluid_mass`]: rho dx^2 unless an obstacle took lattice points).
     pub fn for_scene(scene: &Scene) -> Particles {
-        let fluid = fluid_lattice(&scene.domain, &scene.walls, scene.dx);
+        let fluid = fluid_particles(&scene.domain, &scene.walls, scene.dx, scene.circle_rings());
         let walls = wall_particles(&scene.walls, scene.dx, &scene.domain);
         let n_fluid = fluid.len();
         let n = n_fluid + walls.len();
-        let mass = scene.density * scene.dx * scene.dx;
+        let wall_mass = scene.density * scene.dx * scene.dx;
+        let mass = fluid_mass(
+            &scene.domain,
+            &scene.walls,
+            scene.dx,
+            scene.density,
+            n_fluid,
+        );
+        let mut masses = vec![mass; n_fluid];
+        masses.resize(n, wall_mass);
         let mut velocity = vec![DVec2::ZERO; n_fluid];
         velocity.extend_from_slice(&walls.velocity);
         let mut position = fluid;
         position.extend_from_slice(&walls.position);
-        Particles {
+        let mut p = Particles {
             n_fluid,
             position,
             velocity,
             pressure: vec![0.0; n],
-            mass: vec![mass; n],
+            mass: masses,
             density: vec![scene.density; n],
             wall_normal: walls.normal,
             wall_condition: walls.condition,
+        };
+        // A run against a flow that is not at rest at t = 0 starts from it.
+        if let Some(Reference::Exact(exact)) = scene.reference {
+            exact.initialise(&mut p);
         }
+        p
     }
 
     pub fn len(&self) -> usize {

@@ -7,6 +7,7 @@ use crate::output::{csv, plot, summary::Summary, vtk};
 use crate::particles::Particles;
 use crate::scene::{Reference, Scene};
 use crate::validate::cavity;
+use crate::validate::exact::{self, ExactErrors, ExactSolution};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -89,6 +90,44 @@ impl Backend for crate::gpu::solver::GpuSolver {
     }
 }
 
+/// Which backend a run asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendChoice {
+    /// The f64 reference.
+    Cpu,
+    /// The best GPU adapter, software ones included.
+    Gpu,
+    /// A hardware GPU if there is one, else the CPU.
+    Auto,
+}
+
+/// The backend for a scene: `adapter` (a name fragment) picks a GPU adapter whatever the
+/// choice. With `auto` and no hardware GPU the CPU runs, and `note` hears why.
+pub fn make_backend(
+    scene: Scene,
+    choice: BackendChoice,
+    adapter: Option<&str>,
+    note: &dyn Fn(&str),
+) -> Result<Box<dyn Backend>, crate::gpu::GpuError> {
+    use crate::gpu::{AdapterChoice, solver::GpuSolver};
+    let pick = match (adapter, choice) {
+        (Some(name), _) => AdapterChoice::Named(name.to_string()),
+        (None, BackendChoice::Auto) => AdapterChoice::Hardware,
+        (None, _) => AdapterChoice::Best,
+    };
+    Ok(match choice {
+        BackendChoice::Cpu if adapter.is_none() => Box::new(CpuSolver::new(scene)),
+        BackendChoice::Auto => match GpuSolver::new(scene.clone(), &pick) {
+            Ok(gpu) => Box::new(gpu),
+            Err(e) => {
+                note(&format!("auto: {e}; running on the CPU"));
+                Box::new(CpuSolver::new(scene))
+            }
+        },
+        _ => Box::new(GpuSolver::new(scene, &pick)?),
+    })
+}
+
 #[derive(Clone, Debug)]
 pub struct RunOptions {
     pub out_dir: PathBuf,
@@ -158,6 +197,16 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     let mut last_line = Instant::now();
     let mut crossings_reported = 0u64;
     let mut next_crossing_report = 0.0;
+    let exact_solution = match scene.reference {
+        Some(Reference::Exact(e)) => Some(e),
+        _ => None,
+    };
+    let mut exact_samples: Vec<ExactErrors> = Vec::new();
+    let mut exact_profiles: Vec<Vec<f64>> = Vec::new();
+    let mut sample_times = scene.sample_times.iter().copied().peekable();
+    if let Some(e) = &exact_solution {
+        exact_samples.push(exact::compare(backend.particles()?, e, 0.0));
+    }
     let end = scene.time.end * (1.0 - 1e-12);
     while backend.time() < end {
         if opts.max_steps.is_some_and(|m| backend.steps() >= m) {
@@ -196,6 +245,13 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             });
         }
         let t = backend.time();
+        if let Some(e) = &exact_solution
+            && sample_times.next_if(|s| t >= s * (1.0 - 1e-9)).is_some()
+        {
+            let p = backend.particles()?;
+            exact_samples.push(exact::compare(p, e, t));
+            exact_profiles.extend(profile_rows(p, e, t));
+        }
         if t >= next_output * (1.0 - 1e-9) && t < end {
             write_frame(backend.particles()?, t, &mut frames)?;
             next_output += scene.output_interval;
@@ -311,11 +367,99 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             .errors
             .map(|e| serde_json::to_value(e).expect("errors serialise"));
     }
+    if let (Some(e), None) = (&exact_solution, &failure) {
+        summary.errors = Some(write_exact_outputs(
+            out,
+            &scene,
+            e,
+            &exact_samples,
+            &exact_profiles,
+        )?);
+    }
     summary.write(&out.join("summary.json"))?;
     match failure {
         Some(e) => Err(e.into()),
         None => Ok(summary),
     }
+}
+
+/// Per fluid particle at a sample time: t, x, y, u, v, u_exact, v_exact.
+fn profile_rows(p: &Particles, e: &ExactSolution, t: f64) -> Vec<Vec<f64>> {
+    (0..p.n_fluid)
+        .map(|i| {
+            let (x, v) = (p.position[i], p.velocity[i]);
+            let ve = e.velocity(x, t);
+            vec![t, x.x, x.y, v.x, v.y, ve.x, ve.y]
+        })
+        .collect()
+}
+
+/// exact_errors.csv and exact_profiles.csv; returns summary.json's `errors`: the end
+/// time's `velocity_linf_rel` and `velocity_l2_rel`, every sample, and for Taylor-Green the
+/// fitted kinetic-energy decay rate against the exact one.
+fn write_exact_outputs(
+    out: &std::path::Path,
+    scene: &Scene,
+    e: &ExactSolution,
+    samples: &[ExactErrors],
+    profiles: &[Vec<f64>],
+) -> std::io::Result<serde_json::Value> {
+    // Kinetic energies are compared only where the solution fixes them (Taylor-Green).
+    let tg = e.is_taylor_green();
+    let rows: Vec<Vec<f64>> = samples
+        .iter()
+        .map(|s| {
+            let mut row = vec![s.time_s, s.velocity_linf_rel, s.velocity_l2_rel];
+            if let Some(k) = s.exact_mean_kinetic_energy.filter(|_| tg) {
+                row.extend([s.mean_kinetic_energy, k]);
+            }
+            row
+        })
+        .collect();
+    let mut columns = vec!["time_s", "velocity_linf_rel", "velocity_l2_rel"];
+    if tg {
+        columns.extend(["mean_kinetic_energy", "exact_mean_kinetic_energy"]);
+    }
+    csv::write_table(
+        &out.join("exact_errors.csv"),
+        &format!(
+            "{}: velocity errors against the exact {} solution, relative to its max speed",
+            scene.name,
+            e.name()
+        ),
+        &columns,
+        &rows,
+    )?;
+    csv::write_table(
+        &out.join("exact_profiles.csv"),
+        &format!(
+            "{}: fluid particle velocities and the exact {} solution at the sample times",
+            scene.name,
+            e.name()
+        ),
+        &["time_s", "x_m", "y_m", "u", "v", "u_exact", "v_exact"],
+        profiles,
+    )?;
+    let last = samples.last().expect("the start is always sampled");
+    let mut errors = serde_json::json!({
+        "reference": e.name(),
+        "time_s": last.time_s,
+        "velocity_linf_rel": last.velocity_linf_rel,
+        "velocity_l2_rel": last.velocity_l2_rel,
+        "samples": samples,
+    });
+    if e.is_taylor_green() {
+        let energy: Vec<(f64, f64)> = samples
+            .iter()
+            .map(|s| (s.time_s, s.mean_kinetic_energy))
+            .collect();
+        if let Some(b) = exact::fitted_decay_rate(&energy) {
+            errors["decay_rate"] = b.into();
+            errors["exact_decay_rate"] = e.decay_rate().into();
+            errors["decay_rate_error_rel"] = ((b - e.decay_rate()) / e.decay_rate()).abs().into();
+        }
+    }
+    Ok(errors)
 }
 
 fn write_cavity_outputs(

@@ -33,6 +33,8 @@ struct Ghost {
 override KERNEL: u32 = 0u;
 // Neighbour slots per particle; row i is [count, index 0, ..., index CAPACITY - 1].
 override CAPACITY: u32 = 64u;
+// Softening of 1/r in the Laplacian as a fraction of h (sph::operators::ETA_OVER_H).
+override ETA_OVER_H: f32 = 0.01;
 
 const PI: f32 = 3.14159265358979;
 
@@ -85,9 +87,9 @@ fn grad_w(rij: vec2<f32>, h: f32) -> vec2<f32> {
     return rij * (kernel_dw(r, h) / r);
 }
 
-// The Laplacian weight 2 W'(r) r / (r^2 + eta^2) of Eq. 8, eta = 0.1 h.
+// The Laplacian weight 2 W'(r) r / (r^2 + eta^2) of Eq. 8.
 fn laplacian_weight(r: f32, h: f32) -> f32 {
-    let eta = 0.1 * h;
+    let eta = ETA_OVER_H * h;
     return 2.0 * kernel_dw(r, h) * r / (r * r + eta * eta);
 }
 

@@ -16,7 +16,17 @@ pub fn write_table(
     }
     let _ = writeln!(s, "{}", columns.join(","));
     for row in rows {
-        let cells: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
+        // A value that does not apply (NaN) is an empty cell, never the text NaN.
+        let cells: Vec<String> = row
+            .iter()
+            .map(|v| {
+                if v.is_finite() {
+                    format!("{v}")
+                } else {
+                    String::new()
+                }
+            })
+            .collect();
         let _ = writeln!(s, "{}", cells.join(","));
     }
     write_atomic(path, s.as_bytes())

@@ -268,10 +268,21 @@ pub struct ScalesSection {
 pub enum ReferenceData {
     /// Ghia, Ghia & Shin (1982) cavity centre lines; Re from the scales picks the table.
     Ghia1982,
+    /// Transient plane Poiseuille flow (Morris, Fox & Zhu 1997): plates at the bottom and
+    /// top at rest, periodic along x, driven by the body force from rest.
+    Poiseuille,
+    /// Transient plane Couette flow: the top plate moves from t = 0, periodic along x.
+    Couette,
+    /// The decaying Taylor-Green vortex in a doubly periodic square; the run starts from it.
+    TaylorGreen,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ValidationSection {
     pub reference: ReferenceData,
+    /// Simulated times, s, at which an exact solution is compared (the end time always is);
+    /// the time step is shortened to land on each.
+    #[serde(default)]
+    pub times: Vec<f64>,
 }

@@ -181,25 +181,87 @@ pub fn is_fluid(p: DVec2, walls: &[Wall], dx: f64) -> bool {
     })
 }
 
-/// The fluid lattice: points min + (i, j) dx inside the box (along a periodic axis the
-/// last column is the first one again, so it is left out), kept where [`is_fluid`] says so.
-pub fn fluid_lattice(domain: &Domain, walls: &[Wall], dx: f64) -> Vec<DVec2> {
+/// The fluid particles: the lattice min + (i, j) dx inside the box (along a periodic axis
+/// the last column is the first one again, so it is left out), kept where [`is_fluid`] says
+/// so, and around every circle `rings` rings at radii R + k dx (k = 1..=rings) with about
+/// dx between neighbours, in place of the lattice points within R + (rings + 1/2) dx. A
+/// lattice cut by a circle leaves particles between 0.5 and 1.5 dx from the wall, where
+/// the kernel over-fills (sum V W up to 1.3 with the ghosts); rings that follow the wall
+/// keep it within a few per cent, as on a flat wall.
+pub fn fluid_particles(domain: &Domain, walls: &[Wall], dx: f64, rings: usize) -> Vec<DVec2> {
     let size = domain.size();
     let count = |axis: usize| {
         let n = (size[axis] / dx * (1.0 + 1e-9)).floor() as usize;
         if domain.periodic[axis] { n } else { n + 1 }
+    };
+    let circles: Vec<(DVec2, f64)> = walls
+        .iter()
+        .filter_map(|w| match w.shape {
+            Shape::Circle { center, radius } => Some((center, radius)),
+            _ => None,
+        })
+        .collect();
+    let ring_zone = (rings as f64 + 0.5) * dx;
+    let in_ring_zone = |p: DVec2| {
+        circles
+            .iter()
+            .any(|(c, r)| domain.min_image(p - *c).length() < r + ring_zone)
     };
     let (nx, ny) = (count(0), count(1));
     let mut out = Vec::new();
     for j in 0..ny {
         for i in 0..nx {
             let p = domain.min + DVec2::new(i as f64, j as f64) * dx;
-            if is_fluid(p, walls, dx) {
+            if is_fluid(p, walls, dx) && !in_ring_zone(p) {
                 out.push(p);
             }
         }
     }
+    for (c, r) in &circles {
+        for k in 1..=rings {
+            let radius = r + k as f64 * dx;
+            let n = (std::f64::consts::TAU * radius / dx).round() as usize;
+            for a in 0..n {
+                // Alternate rings are turned by half a spacing, so that neighbouring rings
+                // interleave rather than line up.
+                let angle = std::f64::consts::TAU * (a as f64 + 0.5 * (k % 2) as f64) / n as f64;
+                let p = domain.wrap(*c + DVec2::new(angle.cos(), angle.sin()) * radius);
+                if is_fluid(p, walls, dx) {
+                    out.push(p);
+                }
+            }
+        }
+    }
     out
+}
+
+/// The mass of each fluid particle: the box's lattice carries rho dx^2 per point, less the
+/// obstacles' true area, shared evenly over the fluid particles that are left (the seed's
+/// redistribution, §4). A circle's wall particles own the band R..R + dx / 2, as a flat
+/// wall's own half a spacing, so the area taken away is pi (R + dx / 2)^2. Without circles
+/// this is rho dx^2.
+pub fn fluid_mass(domain: &Domain, walls: &[Wall], dx: f64, density: f64, fluid: usize) -> f64 {
+    let circles: Vec<f64> = walls
+        .iter()
+        .filter_map(|w| match w.shape {
+            Shape::Circle { radius, .. } => Some(radius),
+            _ => None,
+        })
+        .collect();
+    if circles.is_empty() || fluid == 0 {
+        return density * dx * dx;
+    }
+    let others: Vec<Wall> = walls
+        .iter()
+        .filter(|w| !matches!(w.shape, Shape::Circle { .. }))
+        .cloned()
+        .collect();
+    let lattice = fluid_particles(domain, &others, dx, 0).len() as f64;
+    let taken: f64 = circles
+        .iter()
+        .map(|r| std::f64::consts::PI * (r + 0.5 * dx).powi(2))
+        .sum();
+    density * (lattice * dx * dx - taken) / fluid as f64
 }
 
 #[cfg(test)]
@@ -241,7 +303,7 @@ mod tests {
             .position(|p| (*p - DVec2::ONE).length() < 1e-12)
             .unwrap();
         assert!((w.velocity[top].x - 0.5).abs() < 1e-12);
-        let fluid = fluid_lattice(&d, &walls, 0.1);
+        let fluid = fluid_particles(&d, &walls, 0.1, 3);
         assert_eq!(fluid.len(), 81);
     }
 
@@ -257,7 +319,7 @@ mod tests {
             velocity: DVec2::ZERO,
             label: "c".into(),
         });
-        let fluid = fluid_lattice(&d, &walls, 0.05);
+        let fluid = fluid_particles(&d, &walls, 0.05, 3);
         assert!(
             fluid
                 .iter()
@@ -302,7 +364,7 @@ mod tests {
                 "normal at {p} points into the obstacle"
             );
         }
-        let fluid = fluid_lattice(&d, &walls, 0.02);
+        let fluid = fluid_particles(&d, &walls, 0.02, 3);
         assert!(fluid.iter().all(|p| !inside_polygon(*p, &points)));
         assert!(
             fluid

@@ -11,6 +11,7 @@ pub mod geometry;
 use crate::sph::boundary::WallCondition;
 use crate::sph::domain::Domain;
 use crate::sph::kernel::Kernel;
+use crate::validate::exact::ExactSolution;
 use case::{CaseFile, ReferenceData, ShapeKind, SideCondition, WallTreatment};
 pub use error::CaseError;
 use geometry::{Shape, Wall};
@@ -22,6 +23,8 @@ use std::path::Path;
 pub enum Reference {
     /// Ghia, Ghia & Shin (1982) at this Reynolds number (100 or 1000).
     Ghia1982 { reynolds: u32 },
+    /// An exact solution, compared at `Scene::sample_times` and at the end.
+    Exact(ExactSolution),
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -58,6 +61,9 @@ pub struct Scene {
     pub length_scale: f64,
     pub speed_scale: f64,
     pub reference: Option<Reference>,
+    /// Times at which the run compares itself with an exact solution, ascending, the end
+    /// time last.
+    pub sample_times: Vec<f64>,
     /// The case as resolved (overrides applied), echoed into summary.json.
     pub case: CaseFile,
 }
@@ -86,8 +92,27 @@ impl Scene {
                 .0
             }
         };
-        let left = t.end - time;
-        if left > 0.0 && left < dt { left } else { dt }
+        // Land on the next sample time (the end time is the last one).
+        let target = self
+            .sample_times
+            .iter()
+            .copied()
+            .find(|s| *s > time * (1.0 + 1e-12))
+            .unwrap_or(t.end);
+        let left = target - time;
+        if left > 0.0 && left < dt * (1.0 + 1e-9) {
+            left
+        } else if left > dt && left < 1.5 * dt {
+            // Two near-equal steps rather than a sliver.
+            0.5 * left
+        } else {
+            dt
+        }
+    }
+
+    /// Rings of fluid particles laid around each circle: enough to fill the kernel support.
+    pub fn circle_rings(&self) -> usize {
+        (self.kernel.support() / self.dx - 1e-9).ceil() as usize
     }
 
     /// Re = U L / nu with the scene's scales.
@@ -514,7 +539,42 @@ impl Scene {
                     })?;
                 Some(Reference::Ghia1982 { reynolds: table })
             }
+            Some(kind) => Some(Reference::Exact(exact_solution(
+                kind,
+                &domain,
+                &walls,
+                body_force,
+                nu,
+                speed_scale,
+                &err,
+            )?)),
         };
+        let mut sample_times: Vec<f64> = Vec::new();
+        if let Some(v) = &case.validation {
+            if !v.times.is_empty() && !matches!(reference, Some(Reference::Exact(_))) {
+                return Err(err(
+                    "validation.times",
+                    "sample times are for exact solutions (poiseuille, couette, taylor-green)"
+                        .into(),
+                ));
+            }
+            for &ts in &v.times {
+                if !(ts.is_finite() && ts > 0.0 && ts <= end) {
+                    return Err(err(
+                        "validation.times",
+                        format!("expected times in (0, time.end = {end}] s, found {ts}"),
+                    ));
+                }
+                sample_times.push(ts);
+            }
+            sample_times.sort_by(f64::total_cmp);
+            sample_times.dedup();
+        }
+        if matches!(reference, Some(Reference::Exact(_)))
+            && sample_times.last().is_none_or(|l| *l < end)
+        {
+            sample_times.push(end);
+        }
         let scene = Scene {
             name: case.name.clone(),
             description: case.description.clone(),
@@ -542,15 +602,131 @@ impl Scene {
             length_scale,
             speed_scale,
             reference,
+            sample_times,
             case,
         };
-        if geometry::fluid_lattice(&scene.domain, &scene.walls, dx).is_empty() {
+        if geometry::fluid_particles(&scene.domain, &scene.walls, dx, scene.circle_rings()).is_empty() {
             return Err(err(
                 "domain",
                 "no fluid particle fits inside the walls".into(),
             ));
         }
         Ok(scene)
+    }
+}
+
+/// The exact solution a scene is set up for, with its parameters read off the scene; the
+/// set-up must be the one the solution describes.
+fn exact_solution(
+    kind: ReferenceData,
+    domain: &Domain,
+    walls: &[Wall],
+    body_force: DVec2,
+    nu: f64,
+    speed: f64,
+    err: &dyn Fn(&str, String) -> CaseError,
+) -> Result<ExactSolution, CaseError> {
+    let name = match kind {
+        ReferenceData::Poiseuille => "poiseuille",
+        ReferenceData::Couette => "couette",
+        ReferenceData::TaylorGreen => "taylor-green",
+        ReferenceData::Ghia1982 => unreachable!("handled by the caller"),
+    };
+    let need = |ok: bool, key: &str, what: &str| {
+        if ok {
+            Ok(())
+        } else {
+            Err(err(key, format!("reference = \"{name}\" needs {what}")))
+        }
+    };
+    let side = |label: &str| walls.iter().find(|w| w.label == label);
+    let size = domain.size();
+    need(nu > 0.0, "fluid.viscosity", "a positive viscosity")?;
+    match kind {
+        ReferenceData::Poiseuille | ReferenceData::Couette => {
+            need(
+                domain.periodic[0] && !domain.periodic[1],
+                "domain.sides.left.condition",
+                "periodic left and right sides and walls at the bottom and top",
+            )?;
+            need(
+                walls.len() == 2,
+                "walls",
+                "no walls besides the bottom and top plates",
+            )?;
+            for (label, moving) in [
+                ("domain.sides.bottom", false),
+                ("domain.sides.top", kind == ReferenceData::Couette),
+            ] {
+                let w = side(label).expect("non-periodic sides are walls");
+                need(
+                    w.condition == WallCondition::NoSlip,
+                    &format!("{label}.condition"),
+                    "no-slip plates",
+                )?;
+                need(
+                    moving || w.velocity == DVec2::ZERO,
+                    &format!("{label}.velocity"),
+                    "this plate at rest",
+                )?;
+            }
+            let (y0, width) = (domain.min.y, size.y);
+            if kind == ReferenceData::Poiseuille {
+                need(
+                    body_force.y == 0.0 && body_force.x != 0.0,
+                    "fluid.body_force",
+                    "a body force along x only",
+                )?;
+                Ok(ExactSolution::Poiseuille {
+                    y0,
+                    width,
+                    force: body_force.x,
+                    nu,
+                })
+            } else {
+                need(
+                    body_force == DVec2::ZERO,
+                    "fluid.body_force",
+                    "no body force",
+                )?;
+                let top = side("domain.sides.top").expect("a wall");
+                need(
+                    top.velocity.x != 0.0,
+                    "domain.sides.top.velocity",
+                    "a moving top plate",
+                )?;
+                Ok(ExactSolution::Couette {
+                    y0,
+                    width,
+                    speed: top.velocity.x,
+                    nu,
+                })
+            }
+        }
+        ReferenceData::TaylorGreen => {
+            need(
+                domain.periodic == [true, true] && walls.is_empty(),
+                "domain.sides",
+                "all four sides periodic and no walls",
+            )?;
+            need(
+                (size.x - size.y).abs() < 1e-9 * size.x,
+                "domain.max",
+                "a square domain",
+            )?;
+            need(
+                body_force == DVec2::ZERO,
+                "fluid.body_force",
+                "no body force",
+            )?;
+            Ok(ExactSolution::TaylorGreen {
+                origin: domain.min,
+                length: size.x,
+                speed,
+                nu,
+            })
+        }
+        ReferenceData::Ghia1982 => unreachable!("handled by the caller"),
     }
 }
 

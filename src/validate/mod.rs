@@ -1,6 +1,8 @@
 //! Reference data and error metrics.
 
 pub mod cavity;
+pub mod convergence;
+pub mod exact;
 pub mod ghia;
 pub mod sample;
 
