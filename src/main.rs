@@ -41,9 +41,14 @@ enum Command {
 struct ValidateArgs {
     /// `poiseuille`, `couette`, `taylor-green` or `cylinder`.
     benchmark: String,
-    /// The case file (default: cases/<benchmark>.toml).
+    /// The case file (default: cases/<benchmark>.toml; for the cylinder, the folder of
+    /// the file given holds the cylinder-re<N>.toml cases).
     #[arg(long)]
     case: Option<PathBuf>,
+    /// Cylinder: the Reynolds numbers Re_D of the cases/cylinder-re<N>.toml to run
+    /// (default 10,20,30,40,50).
+    #[arg(long, value_delimiter = ',')]
+    reynolds: Vec<u32>,
     /// Spacings across the reference length, comma-separated (default 10,20,40).
     #[arg(long, value_delimiter = ',', default_value = "10,20,40")]
     resolutions: Vec<u32>,
@@ -218,6 +223,39 @@ fn real_main() -> Result<()> {
                     )?;
                     print!("{}", format_table(&rows));
                     println!("wrote {}", out.join("convergence.csv").display());
+                }
+                "cylinder" => {
+                    let cases = args
+                        .case
+                        .clone()
+                        .map(|c| c.parent().map(|p| p.to_path_buf()).unwrap_or_default())
+                        .unwrap_or_else(|| PathBuf::from("cases"));
+                    let reynolds: Vec<u32> = if args.reynolds.is_empty() {
+                        vec![10, 20, 30, 40, 50]
+                    } else {
+                        args.reynolds.clone()
+                    };
+                    let mut backend = |scene: Scene| {
+                        if !args.quiet {
+                            eprintln!("validate: {}", scene.name);
+                        }
+                        make_backend(scene, args.backend, args.adapter.as_deref(), &|m: &str| {
+                            eprintln!("{m}")
+                        })
+                        .map_err(|e| e.to_string())
+                    };
+                    let rows = tangent::validate::cylinder::sweep(
+                        &cases,
+                        &reynolds,
+                        &args.set,
+                        &out,
+                        args.reuse,
+                        &mut backend,
+                        !args.quiet,
+                    )
+                    .map_err(anyhow::Error::msg)?;
+                    print!("{}", tangent::validate::cylinder::format_table(&rows));
+                    println!("wrote {}", out.join("cylinder.csv").display());
                 }
                 other => bail!(
                     "validate: unknown benchmark `{other}`; expected poiseuille, couette, taylor-green or cylinder"

@@ -84,6 +84,22 @@ impl Particles {
         self.mass[i] / self.density[i]
     }
 
+    /// The fluid's mean velocity, weighted by volume (the flow drive's input). CPU twin of
+    /// `shaders/mean_velocity.wgsl`.
+    pub fn mean_velocity(&self) -> DVec2 {
+        let (mut sum, mut volume) = (DVec2::ZERO, 0.0);
+        for i in 0..self.n_fluid {
+            let v = self.volume(i);
+            sum += self.velocity[i] * v;
+            volume += v;
+        }
+        if volume > 0.0 {
+            sum / volume
+        } else {
+            DVec2::ZERO
+        }
+    }
+
     /// Kinetic energy of the fluid, J per metre of depth.
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.n_fluid)

@@ -18,6 +18,8 @@ pub enum Stage {
     Viscous,
     /// Body force in the predictor.
     BodyForce,
+    /// The flow drive: the body force set from the fluid's mean velocity.
+    FlowDrive,
     /// Pressure Poisson equation: assemble and solve.
     PressureSolve,
     /// v = v* - dt grad p / rho.
@@ -40,6 +42,7 @@ impl Stage {
             Stage::MbtGhosts => "mbt-ghosts",
             Stage::Viscous => "viscous",
             Stage::BodyForce => "body-force",
+            Stage::FlowDrive => "flow-drive",
             Stage::PressureSolve => "pressure-solve",
             Stage::Projection => "projection",
             Stage::Shifting => "shifting",
@@ -101,11 +104,24 @@ impl Plan {
                 format!("viscosity {} Pa s", scene.viscosity),
             );
         }
-        if scene.body_force != glam::DVec2::ZERO {
+        if let Some(d) = &scene.drive {
+            add(
+                Stage::FlowDrive,
+                Cadence::EveryStep,
+                format!(
+                    "[drive]: mean velocity {} m/s along x, response time {} s",
+                    d.target, d.response_time
+                ),
+            );
+        }
+        if scene.body_force != glam::DVec2::ZERO || scene.drive.is_some() {
             add(
                 Stage::BodyForce,
                 Cadence::EveryStep,
-                format!("body force {} m/s^2", scene.body_force),
+                match scene.drive {
+                    Some(_) => "set by the flow drive".into(),
+                    None => format!("body force {} m/s^2", scene.body_force),
+                },
             );
         }
         add(

@@ -6,8 +6,8 @@ use crate::cpu::{CpuSolver, StepError, StepReport};
 use crate::output::{csv, plot, summary::Summary, vtk};
 use crate::particles::Particles;
 use crate::scene::{Reference, Scene};
-use crate::validate::cavity;
 use crate::validate::exact::{self, ExactErrors, ExactSolution};
+use crate::validate::{cavity, cylinder};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -28,6 +28,10 @@ pub trait Backend {
     /// Measure the stage times of every step from now on (benchmarks).
     fn time_every_step(&mut self) {}
     fn scene(&self) -> &Scene;
+    /// The body force of the last step (the flow drive changes it), m/s^2.
+    fn body_force(&self) -> glam::DVec2 {
+        self.scene().body_force
+    }
     fn step(&mut self) -> Result<StepReport, StepError>;
     fn time(&self) -> f64;
     fn steps(&self) -> u64;
@@ -38,6 +42,9 @@ pub trait Backend {
 impl Backend for CpuSolver {
     fn name(&self) -> String {
         "cpu".into()
+    }
+    fn body_force(&self) -> glam::DVec2 {
+        self.force
     }
     fn scene(&self) -> &Scene {
         &self.scene
@@ -62,6 +69,9 @@ impl Backend for crate::gpu::solver::GpuSolver {
     }
     fn adapter(&self) -> Option<crate::gpu::AdapterSummary> {
         Some(self.ctx.adapter.clone())
+    }
+    fn body_force(&self) -> glam::DVec2 {
+        self.force
     }
     fn stage_times_ms(&self) -> Vec<(String, f64)> {
         crate::gpu::solver::GpuSolver::stage_times_ms(self)
@@ -358,6 +368,8 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     };
     summary.kinetic_energy_j_per_m = p.kinetic_energy();
     summary.stage_times_ms = backend.stage_times_ms().into_iter().collect();
+    let force = backend.body_force();
+    summary.body_force = [force.x, force.y];
 
     // A failed run's state is not a result: its profiles are not compared or written.
     if let (Some(Reference::Ghia1982 { reynolds }), None) = (scene.reference, &failure) {
@@ -366,6 +378,14 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         summary.errors = cmp
             .errors
             .map(|e| serde_json::to_value(e).expect("errors serialise"));
+    }
+    if let (Some(Reference::Cylinder { center, diameter }), None) = (scene.reference, &failure) {
+        let c = cylinder::analyse(&p, &scene, center, diameter, force);
+        write_cylinder_outputs(out, &scene, &p, &c)?;
+        summary.re_d = Some(c.re_d);
+        summary.wake_length_over_d = Some(c.wake_length_over_d);
+        summary.drag_coefficient = Some(c.drag_coefficient);
+        summary.cylinder = Some(serde_json::to_value(&c).expect("results serialise"));
     }
     if let (Some(e), None) = (&exact_solution, &failure) {
         summary.errors = Some(write_exact_outputs(
@@ -381,6 +401,43 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         Some(e) => Err(e.into()),
         None => Ok(summary),
     }
+}
+
+/// wake_line.csv and the velocity and pressure maps of a cylinder run.
+fn write_cylinder_outputs(
+    out: &std::path::Path,
+    scene: &Scene,
+    p: &Particles,
+    c: &cylinder::CylinderResult,
+) -> std::io::Result<()> {
+    let rows: Vec<Vec<f64>> = c.wake_line.iter().map(|r| r.to_vec()).collect();
+    csv::write_table(
+        &out.join("wake_line.csv"),
+        &format!(
+            "{}: the centre line behind the cylinder (SPH interpolation with MBT ghosts), Re_D = {:.2}",
+            scene.name, c.re_d
+        ),
+        &["x_from_rear_over_d", "u_over_u", "p_over_rho_u2"],
+        &rows,
+    )?;
+    let u = c.mean_velocity;
+    let speed: Vec<f64> = p.velocity.iter().map(|v| v.length() / u).collect();
+    plot::particle_map(
+        &out.join("velocity.png"),
+        &format!("{}: |v| / U, Re_D = {:.1}", scene.name, c.re_d),
+        p,
+        &speed,
+        scene,
+    )?;
+    let rho = scene.density;
+    let pressure: Vec<f64> = p.pressure.iter().map(|x| x / (rho * u * u)).collect();
+    plot::particle_map(
+        &out.join("pressure.png"),
+        &format!("{}: p / (rho U^2), Re_D = {:.1}", scene.name, c.re_d),
+        p,
+        &pressure,
+        scene,
+    )
 }
 
 /// Per fluid particle at a sample time: t, x, y, u, v, u_exact, v_exact.

@@ -49,7 +49,10 @@ fn plate_flows_match_the_series_on_the_cpu() {
         // Every sample time, not just the end: early on the error is relative to a small
         // speed (Poiseuille at t = 0.02: 3.2e-3 of 0.16 u_max).
         for s in e["samples"].as_array().unwrap() {
-            assert!(s["velocity_linf_rel"].as_f64().unwrap() < 5e-3, "{name}: {s}");
+            assert!(
+                s["velocity_linf_rel"].as_f64().unwrap() < 5e-3,
+                "{name}: {s}"
+            );
         }
     }
 }

@@ -8,6 +8,7 @@ use crate::cpu::stages::{self, Neighbourhood};
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
+use crate::sph::drive::FlowDrive;
 use glam::DVec2;
 
 /// What one step did.
@@ -44,6 +45,10 @@ pub struct CpuSolver {
     pub time: f64,
     pub steps: u64,
     neighbour_capacity: usize,
+    /// The flow drive's state, where the plan has it.
+    drive: Option<FlowDrive>,
+    /// The body force of the last step, m/s^2.
+    pub force: DVec2,
 }
 
 impl CpuSolver {
@@ -51,6 +56,7 @@ impl CpuSolver {
         let plan = Plan::for_scene(&scene);
         let particles = Particles::for_scene(&scene);
         let neighbour_capacity = NeighbourLists::capacity_for(scene.kernel.support() / scene.dx);
+        let (scene_drive, scene_force) = (scene.drive, scene.body_force);
         CpuSolver {
             scene,
             plan,
@@ -58,6 +64,8 @@ impl CpuSolver {
             time: 0.0,
             steps: 0,
             neighbour_capacity,
+            drive: scene_drive,
+            force: scene_force,
         }
     }
 
@@ -102,11 +110,15 @@ impl CpuSolver {
         let s = &self.scene;
         let step = self.steps + 1;
         let rho = s.density;
-        let force = if self.plan.has(Stage::BodyForce) {
+        let mut force = if self.plan.has(Stage::BodyForce) {
             s.body_force
         } else {
             DVec2::ZERO
         };
+        if let Some(d) = self.drive.as_mut() {
+            force.x = d.force(self.particles.mean_velocity().x, dt);
+        }
+        self.force = force;
         let nu = if self.plan.has(Stage::Viscous) {
             s.nu()
         } else {

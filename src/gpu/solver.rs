@@ -5,8 +5,8 @@
 use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
-    Advection, Divergence, MaxSpeed, MbtGhosts, NeighbourSearch, Pcg, PcgBuffers, PcgLimits,
-    PpeAssemble, Projection, Reorder, Shifting, Viscous,
+    Advection, Divergence, MaxSpeed, MbtGhosts, MeanVelocity, NeighbourSearch, Pcg, PcgBuffers,
+    PcgLimits, PpeAssemble, Projection, Reorder, Shifting, Viscous,
 };
 use super::state::{GpuState, Scales};
 use super::timing::{PROFILE_EVERY, StageClock};
@@ -16,6 +16,7 @@ use crate::cpu::{StepError, StepReport};
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
+use crate::sph::drive::FlowDrive;
 use glam::DVec2;
 
 /// The relative residual f32 PCG is asked for at least (DESIGN.md §4: 1e-5 on the GPU).
@@ -61,6 +62,12 @@ pub struct GpuSolver {
     shifting: Option<Shifting>,
     advection: Advection,
     speed_new: MaxSpeed,
+    /// The flow drive's state and its reduction, where the plan has it.
+    drive: Option<(FlowDrive, MeanVelocity)>,
+    /// The fluid's mean velocity after the last step (SI), the drive's input.
+    mean_velocity: f64,
+    /// The body force of the last step, m/s^2.
+    pub force: DVec2,
     status: wgpu::Buffer,
     host: Particles,
     clock: Option<StageClock>,
@@ -131,7 +138,13 @@ impl GpuSolver {
             .then(|| Shifting::new(&ctx, kind, &state, scene.shifting, &speed_projected.result));
         let advection = Advection::new(&ctx, kind, &state);
         let speed_new = MaxSpeed::new(&ctx, &state.velocity, state.n_total)?;
-        let status = buffers::storage(&ctx, "status", &[0u32; 4], wgpu::BufferUsages::empty())?;
+        let status = buffers::storage(&ctx, "status", &[0u32; 8], wgpu::BufferUsages::empty())?;
+        let drive = match scene.drive.filter(|_| plan.has(Stage::FlowDrive)) {
+            Some(d) => Some((d, MeanVelocity::new(&ctx, &state)?)),
+            None => None,
+        };
+        let mean_velocity = host.mean_velocity().x;
+        let force = scene.body_force;
         let clock = StageClock::new(&ctx, STAGES);
         let max_speed = host.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
         let params = state.step;
@@ -154,6 +167,9 @@ impl GpuSolver {
             shifting,
             advection,
             speed_new,
+            drive,
+            mean_velocity,
+            force,
             status,
             host,
             clock,
@@ -187,9 +203,17 @@ impl GpuSolver {
         } else {
             0.0
         };
-        if !self.plan.has(Stage::BodyForce) {
-            self.params.force = [0.0; 2];
+        let mut force = if self.plan.has(Stage::BodyForce) {
+            s.body_force
+        } else {
+            DVec2::ZERO
+        };
+        if let Some((d, _)) = self.drive.as_mut() {
+            force.x = d.force(self.mean_velocity, dt);
         }
+        self.force = force;
+        let f = force * (self.scales.length / (self.scales.speed * self.scales.speed));
+        self.params.force = [f.x as f32, f.y as f32];
         self.ctx
             .queue
             .write_buffer(&self.state.params, 0, bytemuck::bytes_of(&self.params));
@@ -275,9 +299,17 @@ impl GpuSolver {
         if let Some(g) = &self.ghosts {
             encoder.copy_buffer_to_buffer(&g.overflow, 0, &self.status, 12, 4);
         }
+        if let Some((_, mean)) = &self.drive {
+            mean.record(&mut encoder);
+            encoder.copy_buffer_to_buffer(&mean.result, 0, &self.status, 16, 12);
+        }
         self.ctx.queue.submit([encoder.finish()]);
         let status: Vec<u32> =
-            buffers::read(&self.ctx, &self.status, 4).map_err(|e| gpu_error(step, e))?;
+            buffers::read(&self.ctx, &self.status, 8).map_err(|e| gpu_error(step, e))?;
+        if self.drive.is_some() {
+            let sum = |k: usize| f32::from_bits(status[k]) as f64;
+            self.mean_velocity = sum(4) / sum(6).max(f64::MIN_POSITIVE) * self.scales.speed;
+        }
         let timed = clock.is_some();
         if timed && let Some(c) = self.clock.as_mut() {
             c.collect(&self.ctx).map_err(|e| gpu_error(step, e))?;

@@ -115,3 +115,170 @@ pub fn cavity_profiles(path: &Path, title: &str, cmp: &CavityComparison) -> std:
     }
     std::fs::rename(&tmp, path)
 }
+
+/// A field over the domain: every particle a square of side dx in a colour from the
+/// viridis map between the field's 1st and 99th percentiles, with a colour bar.
+pub fn particle_map(
+    path: &Path,
+    title: &str,
+    particles: &crate::Particles,
+    values: &[f64],
+    scene: &crate::Scene,
+) -> std::io::Result<()> {
+    use plotters::style::colors::colormaps::ViridisRGB;
+    register_font();
+    let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    sorted.sort_by(f64::total_cmp);
+    let pick = |f: f64| {
+        sorted
+            .get(((sorted.len() as f64 - 1.0) * f) as usize)
+            .copied()
+    };
+    let (lo, hi) = match (pick(0.01), pick(0.99)) {
+        (Some(a), Some(b)) if b > a => (a, b),
+        (Some(a), _) => (a - 0.5, a + 0.5),
+        _ => (0.0, 1.0),
+    };
+    let (min, max) = (scene.domain.min, scene.domain.max);
+    let size = max - min;
+    let width = 1400u32;
+    let height = ((width as f64 - 200.0) * size.y / size.x) as u32 + 90;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = path.with_extension("tmp.png");
+    {
+        let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(to_io)?;
+        let root = root.titled(title, ("sans-serif", 22)).map_err(to_io)?;
+        let (field, bar) = root.split_horizontally(width - 130);
+        let mut chart = ChartBuilder::on(&field)
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(min.x..max.x, min.y..max.y)
+            .map_err(to_io)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(to_io)?;
+        let half = 0.5 * scene.dx;
+        let colour = |v: f64| ViridisRGB::get_color_normalized(v.clamp(lo, hi), lo, hi);
+        chart
+            .draw_series(particles.position.iter().zip(values).map(|(x, v)| {
+                let fill = if v.is_finite() {
+                    colour(*v)
+                } else {
+                    RGBColor(200, 200, 200)
+                };
+                Rectangle::new(
+                    [(x.x - half, x.y - half), (x.x + half, x.y + half)],
+                    fill.filled(),
+                )
+            }))
+            .map_err(to_io)?;
+        let mut legend = ChartBuilder::on(&bar)
+            .margin(10)
+            .margin_top(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0f64..1.0, lo..hi)
+            .map_err(to_io)?;
+        legend
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(to_io)?;
+        let steps = 100;
+        legend
+            .draw_series((0..steps).map(|k| {
+                let a = lo + (hi - lo) * k as f64 / steps as f64;
+                let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
+                Rectangle::new([(0.0, a), (1.0, b)], colour(0.5 * (a + b)).filled())
+            }))
+            .map_err(to_io)?;
+        root.present().map_err(to_io)?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// Wake length L/D against Re_D: the SPH runs as a line with points, the literature as
+/// open markers.
+pub fn wake_lengths(
+    path: &Path,
+    title: &str,
+    runs: &[(f64, f64)],
+    literature: &[(f64, f64, String)],
+) -> std::io::Result<()> {
+    register_font();
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let top = runs
+        .iter()
+        .map(|r| r.1)
+        .chain(literature.iter().map(|l| l.1))
+        .fold(1.0f64, f64::max)
+        * 1.2;
+    let tmp = path.with_extension("tmp.png");
+    {
+        let root = BitMapBackend::new(&tmp, (800, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(to_io)?;
+        let mut chart = ChartBuilder::on(&root)
+            .margin(20)
+            .caption(title, ("sans-serif", 20))
+            .x_label_area_size(45)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0f64..60.0, 0f64..top)
+            .map_err(to_io)?;
+        chart
+            .configure_mesh()
+            .x_desc("Re_D = U D / nu")
+            .y_desc("wake length L / D")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(to_io)?;
+        chart
+            .draw_series(LineSeries::new(
+                runs.iter().copied(),
+                ShapeStyle::from(&BLUE).stroke_width(2),
+            ))
+            .map_err(to_io)?
+            .label("SPH (MBT)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+        chart
+            .draw_series(runs.iter().map(|r| Circle::new(*r, 4, BLUE.filled())))
+            .map_err(to_io)?;
+        let palette = [RED, GREEN, MAGENTA, BLACK];
+        let mut sources: Vec<&str> = literature.iter().map(|l| l.2.as_str()).collect();
+        sources.dedup();
+        for (k, source) in sources.iter().enumerate() {
+            let c = palette[k % palette.len()];
+            chart
+                .draw_series(
+                    literature
+                        .iter()
+                        .filter(|l| l.2 == *source)
+                        .map(move |l| Circle::new((l.0, l.1), 6, c.stroke_width(2))),
+                )
+                .map_err(to_io)?
+                .label(source.to_string())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(to_io)?;
+        root.present().map_err(to_io)?;
+    }
+    std::fs::rename(&tmp, path)
+}

@@ -33,6 +33,16 @@ pub struct Summary {
     /// Relative change of kinetic energy over the last steady-state window.
     pub steady_change: Option<f64>,
     pub errors: Option<serde_json::Value>,
+    /// Cylinder: Re_D = U D / nu with U the fluid's mean velocity.
+    pub re_d: Option<f64>,
+    /// Cylinder: the recirculation length behind it over D.
+    pub wake_length_over_d: Option<f64>,
+    /// Cylinder: 2 F_x / (rho U^2 D) from the pressure and viscous forces on it.
+    pub drag_coefficient: Option<f64>,
+    /// Cylinder: the rest of the analysis (the drag's parts, the momentum balance).
+    pub cylinder: Option<serde_json::Value>,
+    /// The body force of the last step, m/s^2 (set by the flow drive where the case has one).
+    pub body_force: [f64; 2],
     /// Mean device milliseconds per stage of a timed step (GPU with timestamp queries; one
     /// step in 16 is timed).
     pub stage_times_ms: std::collections::BTreeMap<String, f64>,

@@ -14,6 +14,9 @@ pub struct CaseFile {
     #[serde(default)]
     pub description: String,
     pub fluid: FluidSection,
+    /// A body force along x controlled to reach a mean velocity (`[drive]`).
+    #[serde(default)]
+    pub drive: Option<DriveSection>,
     pub domain: DomainSection,
     /// Walls inside the domain besides its four sides (`[[walls]]`).
     #[serde(default)]
@@ -42,6 +45,15 @@ pub struct FluidSection {
     /// Body force per unit mass, m/s^2 (gravity included).
     #[serde(default)]
     pub body_force: [f64; 2],
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSection {
+    /// Target mean velocity of the fluid along x, m/s.
+    pub mean_velocity: f64,
+    /// The controller's response time, s.
+    pub response_time: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -275,6 +287,9 @@ pub enum ReferenceData {
     Couette,
     /// The decaying Taylor-Green vortex in a doubly periodic square; the run starts from it.
     TaylorGreen,
+    /// Flow past a circular cylinder: wake length and drag against the literature
+    /// (Dennis & Chang 1970, Coutanceau & Bouard 1977, Fornberg 1980).
+    Cylinder,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]

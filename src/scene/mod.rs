@@ -10,6 +10,7 @@ pub mod geometry;
 
 use crate::sph::boundary::WallCondition;
 use crate::sph::domain::Domain;
+use crate::sph::drive::FlowDrive;
 use crate::sph::kernel::Kernel;
 use crate::validate::exact::ExactSolution;
 use case::{CaseFile, ReferenceData, ShapeKind, SideCondition, WallTreatment};
@@ -23,6 +24,8 @@ use std::path::Path;
 pub enum Reference {
     /// Ghia, Ghia & Shin (1982) at this Reynolds number (100 or 1000).
     Ghia1982 { reynolds: u32 },
+    /// Flow past the scene's one circle: wake length and drag coefficient at Re_D.
+    Cylinder { center: DVec2, diameter: f64 },
     /// An exact solution, compared at `Scene::sample_times` and at the end.
     Exact(ExactSolution),
 }
@@ -46,6 +49,9 @@ pub struct Scene {
     /// Dynamic viscosity mu, Pa s.
     pub viscosity: f64,
     pub body_force: DVec2,
+    /// The flow drive: target mean velocity along x and response time, where the case has
+    /// `[drive]`; the body force's x component is then the controller's starting value.
+    pub drive: Option<FlowDrive>,
     pub domain: Domain,
     /// The domain's sides and the extra walls, as shapes with their conditions.
     pub walls: Vec<Wall>,
@@ -539,6 +545,34 @@ impl Scene {
                     })?;
                 Some(Reference::Ghia1982 { reynolds: table })
             }
+            Some(ReferenceData::Cylinder) => {
+                let circles: Vec<(DVec2, f64)> = walls
+                    .iter()
+                    .filter_map(|w| match w.shape {
+                        Shape::Circle { center, radius } => Some((center, radius)),
+                        _ => None,
+                    })
+                    .collect();
+                let [(center, radius)] = circles[..] else {
+                    return Err(err(
+                        "validation.reference",
+                        format!(
+                            "reference = \"cylinder\" needs exactly one circle in [[walls]], found {}",
+                            circles.len()
+                        ),
+                    ));
+                };
+                if !domain.periodic[0] {
+                    return Err(err(
+                        "domain.sides.left.condition",
+                        "reference = \"cylinder\" needs the flow periodic along x".into(),
+                    ));
+                }
+                Some(Reference::Cylinder {
+                    center,
+                    diameter: 2.0 * radius,
+                })
+            }
             Some(kind) => Some(Reference::Exact(exact_solution(
                 kind,
                 &domain,
@@ -548,6 +582,31 @@ impl Scene {
                 speed_scale,
                 &err,
             )?)),
+        };
+        let drive = match &case.drive {
+            None => None,
+            Some(d) => {
+                if !domain.periodic[0] {
+                    return Err(err(
+                        "drive",
+                        "a flow drive pushes along x, which must be periodic (left and right sides)".into(),
+                    ));
+                }
+                if !d.mean_velocity.is_finite() || d.mean_velocity == 0.0 {
+                    return Err(err(
+                        "drive.mean_velocity",
+                        format!(
+                            "expected a non-zero mean velocity in m/s, found {}",
+                            d.mean_velocity
+                        ),
+                    ));
+                }
+                Some(FlowDrive {
+                    target: d.mean_velocity,
+                    response_time: positive("drive.response_time", d.response_time)?,
+                    integral: body_force.x,
+                })
+            }
         };
         let mut sample_times: Vec<f64> = Vec::new();
         if let Some(v) = &case.validation {
@@ -581,6 +640,7 @@ impl Scene {
             density,
             viscosity,
             body_force,
+            drive,
             domain,
             walls,
             dx,
@@ -605,7 +665,9 @@ impl Scene {
             sample_times,
             case,
         };
-        if geometry::fluid_particles(&scene.domain, &scene.walls, dx, scene.circle_rings()).is_empty() {
+        if geometry::fluid_particles(&scene.domain, &scene.walls, dx, scene.circle_rings())
+            .is_empty()
+        {
             return Err(err(
                 "domain",
                 "no fluid particle fits inside the walls".into(),
@@ -630,7 +692,7 @@ fn exact_solution(
         ReferenceData::Poiseuille => "poiseuille",
         ReferenceData::Couette => "couette",
         ReferenceData::TaylorGreen => "taylor-green",
-        ReferenceData::Ghia1982 => unreachable!("handled by the caller"),
+        ReferenceData::Ghia1982 | ReferenceData::Cylinder => unreachable!("handled by the caller"),
     };
     let need = |ok: bool, key: &str, what: &str| {
         if ok {
@@ -726,7 +788,9 @@ fn exact_solution(
                 nu,
             })
         }
-        ReferenceData::Ghia1982 => unreachable!("handled by the caller"),
+        ReferenceData::Ghia1982 | ReferenceData::Cylinder => {
+            unreachable!("handled by the caller")
+        }
     }
 }
 

@@ -3,6 +3,7 @@
 
 pub mod boundary;
 pub mod domain;
+pub mod drive;
 pub mod kernel;
 pub mod mbt;
 pub mod operators;

@@ -2,6 +2,7 @@
 
 pub mod cavity;
 pub mod convergence;
+pub mod cylinder;
 pub mod exact;
 pub mod ghia;
 pub mod sample;

@@ -12,6 +12,15 @@ use rayon::prelude::*;
 /// Velocity at each point: sum_j V_j v_j W / sum_j V_j W over fluid, wall particles and
 /// the point's ghosts.
 pub fn sample_velocity(particles: &Particles, scene: &Scene, points: &[DVec2]) -> Vec<DVec2> {
+    sample(particles, scene, points)
+        .into_iter()
+        .map(|s| s.0)
+        .collect()
+}
+
+/// Velocity and pressure at each point, as [`sample_velocity`]; a ghost carries its
+/// mother's pressure.
+pub fn sample(particles: &Particles, scene: &Scene, points: &[DVec2]) -> Vec<(DVec2, f64)> {
     let support = scene.kernel.support();
     let domain = &scene.domain;
     let grid = CellGrid::build(domain, support, &particles.position);
@@ -22,6 +31,7 @@ pub fn sample_velocity(particles: &Particles, scene: &Scene, points: &[DVec2]) -
             let mut fluids = Vec::new();
             let mut walls = Vec::new();
             let mut num = DVec2::ZERO;
+            let mut num_p = 0.0;
             let mut den = 0.0;
             grid.for_each_candidate(x, |j| {
                 let j = j as usize;
@@ -31,6 +41,7 @@ pub fn sample_velocity(particles: &Particles, scene: &Scene, points: &[DVec2]) -
                 }
                 let w = p.volume(j) * scene.kernel.w(d.length());
                 num += w * p.velocity[j];
+                num_p += w * p.pressure[j];
                 den += w;
                 if p.is_fluid(j) {
                     fluids.push(Near { index: j as u32, d });
@@ -55,10 +66,15 @@ pub fn sample_velocity(particles: &Particles, scene: &Scene, points: &[DVec2]) -
                     );
                     let w = p.volume(j) * g.share * scene.kernel.w(g.offset.length());
                     num += w * vg;
+                    num_p += w * p.pressure[j];
                     den += w;
                 }
             }
-            if den > 0.0 { num / den } else { DVec2::ZERO }
+            if den > 0.0 {
+                (num / den, num_p / den)
+            } else {
+                (DVec2::ZERO, 0.0)
+            }
         })
         .collect()
 }

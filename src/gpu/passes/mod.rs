@@ -9,7 +9,7 @@ mod ppe;
 mod reorder;
 
 pub use ghosts::MbtGhosts;
-pub use motion::{Advection, MaxSpeed, ShiftParams, Shifting};
+pub use motion::{Advection, MaxSpeed, MeanVelocity, ShiftParams, Shifting};
 pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgLimits, PcgParams, PpeAssemble};

@@ -1,7 +1,8 @@
-//! `shaders/shifting.wgsl`, `shaders/advection.wgsl` and `shaders/max_speed.wgsl`: moving
-//! the particles and the speed reduction behind dt and shifting. CPU twins:
-//! [`crate::cpu::stages::shifting`], [`crate::cpu::stages::advection`] and the maximum in
-//! [`crate::cpu::CpuSolver::next_dt`].
+//! `shaders/shifting.wgsl`, `shaders/advection.wgsl`, `shaders/max_speed.wgsl` and
+//! `shaders/mean_velocity.wgsl`: moving the particles, the speed reduction behind dt and
+//! shifting, and the flow drive's mean velocity. CPU twins:
+//! [`crate::cpu::stages::shifting`], [`crate::cpu::stages::advection`], the maximum in
+//! [`crate::cpu::CpuSolver::next_dt`] and [`crate::Particles::mean_velocity`].
 
 use super::{Binding, bind_group, bind_group_layout, dispatch, groups, pipelines};
 use crate::gpu::buffers;
@@ -83,6 +84,79 @@ impl MaxSpeed {
             &[(&self.partial, self.groups)],
         );
         dispatch(encoder, "final_max", &self.bind, &[(&self.last, 1)]);
+    }
+}
+
+/// The fluid's volume-weighted velocity sums [sum V v_x, sum V v_y, sum V] into a
+/// three-entry result buffer (`shaders/mean_velocity.wgsl`).
+pub struct MeanVelocity {
+    partial: wgpu::ComputePipeline,
+    last: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    groups: u32,
+    pub result: wgpu::Buffer,
+}
+
+impl MeanVelocity {
+    pub fn new(ctx: &GpuContext, s: &GpuState) -> Result<MeanVelocity, GpuError> {
+        use Binding::*;
+        let layout = bind_group_layout(
+            ctx,
+            "mean_velocity",
+            &[Uniform, Read, Read, ReadWrite, ReadWrite],
+        );
+        let mut p = pipelines(
+            ctx,
+            "mean_velocity",
+            include_str!("../../../shaders/mean_velocity.wgsl"),
+            &layout,
+            &["partial_sum", "final_sum"],
+            1,
+            KernelKind::QuinticSpline,
+        );
+        let last = p.pop().expect("entry");
+        let partial = p.pop().expect("entry");
+        let n = s.n_fluid;
+        let groups = n.div_ceil(256).max(1);
+        let none = wgpu::BufferUsages::empty();
+        let params = buffers::uniform(
+            ctx,
+            "mean_velocity params",
+            &ReduceParams {
+                n,
+                groups,
+                pad: [0; 2],
+            },
+        );
+        let partials = buffers::storage(
+            ctx,
+            "mean_velocity partials",
+            &vec![[0.0f32; 4]; groups as usize],
+            none,
+        )?;
+        let result = buffers::storage(ctx, "mean_velocity result", &[0.0f32; 3], none)?;
+        let bind = bind_group(
+            ctx,
+            "mean_velocity",
+            &layout,
+            &[&params, &s.velocity, &s.volume, &partials, &result],
+        );
+        Ok(MeanVelocity {
+            partial,
+            last,
+            bind,
+            groups,
+            result,
+        })
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        dispatch(
+            encoder,
+            "mean_velocity",
+            &self.bind,
+            &[(&self.partial, self.groups), (&self.last, 1)],
+        );
     }
 }
 

@@ -1,0 +1,378 @@
+//! Flow past a cylinder (seed §4): Re_D from the fluid's mean velocity, the wake length
+//! along the centre line behind the cylinder, and the drag from the pressure and viscous
+//! forces that the cylinder's wall particles and their ghosts exert on the fluid.
+
+use crate::cpu::CpuSolver;
+use crate::cpu::stages::Neighbourhood;
+use crate::particles::Particles;
+use crate::scene::Scene;
+use crate::sph::operators;
+use crate::validate::sample;
+use glam::DVec2;
+use serde::Serialize;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct CylinderResult {
+    /// Re_D = U D / nu with U the fluid's mean velocity along x.
+    pub re_d: f64,
+    /// The seed's Re = U D / (2 nu), on the radius.
+    pub re_seed: f64,
+    pub mean_velocity: f64,
+    /// From the rear of the cylinder to where u_x on the centre line turns positive, over D
+    /// (0 without a recirculation).
+    pub wake_length_over_d: f64,
+    /// 2 F_x / (rho U^2 D) with F the pressure and viscous force on the cylinder.
+    pub drag_coefficient: f64,
+    pub drag_coefficient_pressure: f64,
+    pub drag_coefficient_viscous: f64,
+    /// The same from the momentum balance, 2 f M / (rho U^2 D) with f the body force and M
+    /// the fluid mass per metre: equal to the surface value at steady state, since the
+    /// free-slip walls take no force along x.
+    pub drag_coefficient_momentum: f64,
+    /// The centre line behind the cylinder: (x - x_rear) / D, u / U, p / (rho U^2).
+    #[serde(skip)]
+    pub wake_line: Vec<[f64; 3]>,
+}
+
+/// Analyses a state of a cylinder scene under body force `force`.
+pub fn analyse(
+    p: &Particles,
+    scene: &Scene,
+    center: DVec2,
+    diameter: f64,
+    force: DVec2,
+) -> CylinderResult {
+    let rho = scene.density;
+    let radius = 0.5 * diameter;
+    let u = p.mean_velocity().x;
+    let nu = scene.nu();
+    let q = (0.5 * rho * u * u * diameter).max(f64::MIN_POSITIVE);
+
+    // The centre line from the rear to the end of the period, at D / 40.
+    let rear = center.x + radius;
+    let length = scene.domain.size().x - diameter;
+    let step = diameter / 40.0;
+    let count = (length / step) as usize;
+    let points: Vec<DVec2> = (1..=count)
+        .map(|k| {
+            scene
+                .domain
+                .wrap(DVec2::new(rear + k as f64 * step, center.y))
+        })
+        .collect();
+    let fields = sample::sample(p, scene, &points);
+    let wake_line: Vec<[f64; 3]> = fields
+        .iter()
+        .enumerate()
+        .map(|(k, (v, pr))| {
+            [
+                (k + 1) as f64 * step / diameter,
+                v.x / u,
+                pr / (rho * u * u),
+            ]
+        })
+        .collect();
+    let mut wake = 0.0;
+    let mut seen_reverse = false;
+    for k in 0..wake_line.len() {
+        let ux = wake_line[k][1];
+        if ux < 0.0 {
+            seen_reverse = true;
+        } else if seen_reverse {
+            // Linear interpolation of the zero between the last reversed sample and this.
+            let (x0, u0) = (wake_line[k - 1][0], wake_line[k - 1][1]);
+            let (x1, u1) = (wake_line[k][0], ux);
+            wake = x0 + (x1 - x0) * (-u0) / (u1 - u0);
+            break;
+        }
+    }
+
+    // Forces from the cylinder's wall particles (those on the circle) and their ghosts.
+    let on_circle: Vec<bool> = (0..p.len())
+        .map(|i| {
+            !p.is_fluid(i)
+                && (scene.domain.min_image(p.position[i] - center).length() - radius).abs()
+                    < 1e-6 * scene.dx
+        })
+        .collect();
+    let mut solver = CpuSolver::new(scene.clone());
+    solver.particles = p.clone();
+    let (pressure_force, viscous_force) = match solver.neighbourhood() {
+        Ok((nl, gl)) => {
+            let nb = Neighbourhood::of(&solver, &nl, &gl);
+            let mut fp = DVec2::ZERO;
+            let mut fv = DVec2::ZERO;
+            for i in 0..p.n_fluid {
+                let real = || {
+                    nb.real(i)
+                        .filter(|(j, _, _)| on_circle[*j])
+                        .collect::<Vec<_>>()
+                };
+                let ghosts: Vec<_> = nb
+                    .ghosts_of(i)
+                    .iter()
+                    .filter(|g| on_circle[g.wall as usize])
+                    .collect();
+                let pressures = real()
+                    .into_iter()
+                    .map(|(j, r, vol)| (r, vol, p.pressure[j]))
+                    .chain(ghosts.iter().map(|g| {
+                        (
+                            g.offset,
+                            nb.ghost_volume(g),
+                            p.pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
+                        )
+                    }));
+                let grad = operators::gradient(&scene.kernel, p.pressure[i], pressures);
+                let velocities = real()
+                    .into_iter()
+                    .map(|(j, r, vol)| (r, vol, p.velocity[j]))
+                    .chain(ghosts.iter().map(|g| {
+                        (
+                            g.offset,
+                            nb.ghost_volume(g),
+                            nb.ghost_velocity(g, &p.velocity),
+                        )
+                    }));
+                let lap = operators::vector_laplacian(&scene.kernel, p.velocity[i], velocities);
+                // The cylinder's force on the fluid, m a; the fluid's on the cylinder is
+                // the opposite.
+                fp -= p.mass[i] * (-grad / rho);
+                fv -= p.mass[i] * (nu * lap);
+            }
+            (fp, fv)
+        }
+        Err(_) => (DVec2::splat(f64::NAN), DVec2::splat(f64::NAN)),
+    };
+    let fluid_mass: f64 = p.mass[..p.n_fluid].iter().sum();
+    CylinderResult {
+        re_d: u * diameter / nu,
+        re_seed: u * diameter / (2.0 * nu),
+        mean_velocity: u,
+        wake_length_over_d: wake,
+        drag_coefficient: (pressure_force.x + viscous_force.x) / q,
+        drag_coefficient_pressure: pressure_force.x / q,
+        drag_coefficient_viscous: viscous_force.x / q,
+        drag_coefficient_momentum: force.x * fluid_mass / q,
+        wake_line,
+    }
+}
+
+/// One literature value of ../shared/reference/cylinder_steady_wake.csv (shipped in
+/// data/reference/).
+#[derive(Clone, Debug, Serialize)]
+pub struct Literature {
+    pub re_d: f64,
+    pub quantity: String,
+    pub value: f64,
+    pub source: String,
+}
+
+/// The literature table.
+pub fn literature() -> Vec<Literature> {
+    include_str!("../../data/reference/cylinder_steady_wake.csv")
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("re_d"))
+        .filter_map(|l| {
+            let f: Vec<&str> = l.splitn(4, ',').collect();
+            Some(Literature {
+                re_d: f.first()?.trim().parse().ok()?,
+                quantity: f.get(1)?.trim().to_string(),
+                value: f.get(2)?.trim().parse().ok()?,
+                source: f.get(3)?.trim().to_string(),
+            })
+        })
+        .collect()
+}
+
+/// One row of `tangent validate cylinder`.
+#[derive(Clone, Debug, Serialize)]
+pub struct CylinderRow {
+    pub case: String,
+    pub re_d: f64,
+    pub wake_length_over_d: f64,
+    /// The literature's wake lengths at this Re_D (target Re, rounded), "value (source)".
+    pub wake_length_literature: Vec<(f64, String)>,
+    pub drag_coefficient: f64,
+    pub drag_coefficient_momentum: f64,
+    pub drag_coefficient_literature: Vec<(f64, String)>,
+    pub steps: u64,
+    pub wall_time_s: f64,
+    pub particles: usize,
+    pub status: String,
+    pub backend: String,
+}
+
+impl CylinderRow {
+    /// From a cylinder run's summary.json; `target` is the case's Re_D for the literature.
+    pub fn from_summary(v: &serde_json::Value, target: f64) -> Option<CylinderRow> {
+        let num = |k: &str| v.pointer(k).and_then(|x| x.as_f64());
+        let text = |k: &str| {
+            v.pointer(k)
+                .and_then(|x| x.as_str())
+                .unwrap_or("")
+                .to_string()
+        };
+        let lit = |q: &str| -> Vec<(f64, String)> {
+            literature()
+                .into_iter()
+                .filter(|l| l.quantity == q && (l.re_d - target).abs() < 0.5)
+                .map(|l| (l.value, l.source))
+                .collect()
+        };
+        Some(CylinderRow {
+            case: text("/case"),
+            re_d: num("/re_d")?,
+            wake_length_over_d: num("/wake_length_over_d")?,
+            wake_length_literature: lit("wake_length_over_d"),
+            drag_coefficient: num("/drag_coefficient")?,
+            drag_coefficient_momentum: num("/cylinder/drag_coefficient_momentum")?,
+            drag_coefficient_literature: lit("drag_coefficient"),
+            steps: num("/steps")? as u64,
+            wall_time_s: num("/wall_time_s")?,
+            particles: num("/particles")? as usize,
+            status: text("/status"),
+            backend: text("/backend"),
+        })
+    }
+}
+
+/// The table as text.
+pub fn format_table(rows: &[CylinderRow]) -> String {
+    let lit = |l: &[(f64, String)]| {
+        if l.is_empty() {
+            "-".to_string()
+        } else {
+            l.iter()
+                .map(|(v, s)| format!("{v} ({s})"))
+                .collect::<Vec<_>>()
+                .join("; ")
+        }
+    };
+    let mut s = String::from(
+        "  Re_D    L/D    C_D  C_D(mom)  steps  wall (s)  status     literature L/D | C_D\n",
+    );
+    for r in rows {
+        s += &format!(
+            "{:>6.2} {:>6.3} {:>6.3} {:>9.3} {:>6} {:>9.0}  {:<9}  {} | {}\n",
+            r.re_d,
+            r.wake_length_over_d,
+            r.drag_coefficient,
+            r.drag_coefficient_momentum,
+            r.steps,
+            r.wall_time_s,
+            r.status,
+            lit(&r.wake_length_literature),
+            lit(&r.drag_coefficient_literature)
+        );
+    }
+    s
+}
+
+/// `tangent validate cylinder`: runs (or, with `reuse`, reads) `cases/cylinder-re<N>.toml`
+/// for each N under `out/re<N>/`, then writes `out/cylinder.csv`, `out/cylinder.json` and
+/// `out/wake_length.png`.
+pub fn sweep(
+    cases: &std::path::Path,
+    reynolds: &[u32],
+    extra: &[String],
+    out: &std::path::Path,
+    reuse: bool,
+    backend: &mut dyn FnMut(Scene) -> Result<Box<dyn crate::run::Backend>, String>,
+    progress: bool,
+) -> Result<Vec<CylinderRow>, String> {
+    let mut rows = Vec::new();
+    for &re in reynolds {
+        let case = cases.join(format!("cylinder-re{re}.toml"));
+        let dir = out.join(format!("re{re}"));
+        let summary_path = dir.join("summary.json");
+        let finished = if reuse {
+            std::fs::read_to_string(&summary_path)
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                .filter(|v| v.pointer("/re_d").is_some_and(|x| x.is_number()))
+        } else {
+            None
+        };
+        let summary = match finished {
+            Some(v) => v,
+            None => {
+                let scene = Scene::load(&case, extra).map_err(|e| e.to_string())?;
+                let mut b = backend(scene)?;
+                let opts = crate::run::RunOptions {
+                    out_dir: dir.clone(),
+                    max_steps: None,
+                    progress,
+                };
+                let s = crate::run::run(b.as_mut(), &opts).map_err(|e| {
+                    format!(
+                        "{}: {e} (outputs so far in {})",
+                        case.display(),
+                        dir.display()
+                    )
+                })?;
+                serde_json::to_value(&s).expect("a summary serialises")
+            }
+        };
+        rows.push(
+            CylinderRow::from_summary(&summary, re as f64).ok_or_else(|| {
+                format!("{}: not a finished cylinder run", summary_path.display())
+            })?,
+        );
+    }
+    std::fs::create_dir_all(out).map_err(|e| e.to_string())?;
+    let first = |l: &[(f64, String)]| l.first().map(|x| x.0).unwrap_or(f64::NAN);
+    let table: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.re_d,
+                r.wake_length_over_d,
+                first(&r.wake_length_literature),
+                r.drag_coefficient,
+                r.drag_coefficient_momentum,
+                first(&r.drag_coefficient_literature),
+                r.steps as f64,
+                r.wall_time_s,
+                r.particles as f64,
+            ]
+        })
+        .collect();
+    let io = |e: std::io::Error| e.to_string();
+    crate::output::csv::write_table(
+        &out.join("cylinder.csv"),
+        "Flow past a cylinder: wake length and drag against Dennis & Chang (1970) (the first literature value at the case's Re_D; all of them in cylinder.json); empty where there is none",
+        &[
+            "re_d",
+            "wake_length_over_d",
+            "wake_length_over_d_dennis_chang",
+            "drag_coefficient",
+            "drag_coefficient_momentum",
+            "drag_coefficient_dennis_chang",
+            "steps",
+            "wall_time_s",
+            "particles",
+        ],
+        &table,
+    )
+    .map_err(io)?;
+    let json = serde_json::to_string_pretty(&rows).expect("rows serialise");
+    crate::output::write_atomic(&out.join("cylinder.json"), json.as_bytes()).map_err(io)?;
+    let lit: Vec<(f64, f64, String)> = literature()
+        .into_iter()
+        .filter(|l| l.quantity == "wake_length_over_d")
+        .map(|l| (l.re_d, l.value, l.source))
+        .collect();
+    let runs: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.re_d, r.wake_length_over_d))
+        .collect();
+    crate::output::plot::wake_lengths(
+        &out.join("wake_length.png"),
+        "Wake length behind a cylinder",
+        &runs,
+        &lit,
+    )
+    .map_err(io)?;
+    Ok(rows)
+}
