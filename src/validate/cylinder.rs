@@ -72,18 +72,15 @@ pub fn analyse(
             ]
         })
         .collect();
+    // The recirculation ends at the first zero of u after its most negative value, so that
+    // the noise of the samples right at the surface does not end it early.
     let mut wake = 0.0;
-    let mut seen_reverse = false;
-    for k in 0..wake_line.len() {
-        let ux = wake_line[k][1];
-        if ux < 0.0 {
-            seen_reverse = true;
-        } else if seen_reverse {
-            // Linear interpolation of the zero between the last reversed sample and this.
+    let lowest = (0..wake_line.len()).min_by(|a, b| wake_line[*a][1].total_cmp(&wake_line[*b][1]));
+    if let Some(m) = lowest.filter(|m| wake_line[*m][1] < 0.0) {
+        if let Some(k) = (m + 1..wake_line.len()).find(|k| wake_line[*k][1] >= 0.0) {
             let (x0, u0) = (wake_line[k - 1][0], wake_line[k - 1][1]);
-            let (x1, u1) = (wake_line[k][0], ux);
+            let (x1, u1) = (wake_line[k][0], wake_line[k][1]);
             wake = x0 + (x1 - x0) * (-u0) / (u1 - u0);
-            break;
         }
     }
 
@@ -113,7 +110,11 @@ pub fn analyse(
                     .iter()
                     .filter(|g| on_circle[g.wall as usize])
                     .collect();
-                let pressures = real()
+                // The pressure force in the momentum-exchange form V_i V_j (p_i + p_j)
+                // grad W: antisymmetric in i and j, so that it is the force on the wall
+                // particles and ghosts standing for the cylinder (Eq. 6's p_j - p_i form is
+                // consistent but not a pair force).
+                let pairs = real()
                     .into_iter()
                     .map(|(j, r, vol)| (r, vol, p.pressure[j]))
                     .chain(ghosts.iter().map(|g| {
@@ -123,7 +124,10 @@ pub fn analyse(
                             p.pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
                         )
                     }));
-                let grad = operators::gradient(&scene.kernel, p.pressure[i], pressures);
+                let mut grad = DVec2::ZERO;
+                for (r, vol, pj) in pairs {
+                    grad += vol * (p.pressure[i] + pj) * operators::grad_w(&scene.kernel, r);
+                }
                 let velocities = real()
                     .into_iter()
                     .map(|(j, r, vol)| (r, vol, p.velocity[j]))
