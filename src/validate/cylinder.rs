@@ -76,12 +76,12 @@ pub fn analyse(
     // the noise of the samples right at the surface does not end it early.
     let mut wake = 0.0;
     let lowest = (0..wake_line.len()).min_by(|a, b| wake_line[*a][1].total_cmp(&wake_line[*b][1]));
-    if let Some(m) = lowest.filter(|m| wake_line[*m][1] < 0.0) {
-        if let Some(k) = (m + 1..wake_line.len()).find(|k| wake_line[*k][1] >= 0.0) {
-            let (x0, u0) = (wake_line[k - 1][0], wake_line[k - 1][1]);
-            let (x1, u1) = (wake_line[k][0], wake_line[k][1]);
-            wake = x0 + (x1 - x0) * (-u0) / (u1 - u0);
-        }
+    if let Some(m) = lowest.filter(|m| wake_line[*m][1] < 0.0)
+        && let Some(k) = (m + 1..wake_line.len()).find(|k| wake_line[*k][1] >= 0.0)
+    {
+        let (x0, u0) = (wake_line[k - 1][0], wake_line[k - 1][1]);
+        let (x1, u1) = (wake_line[k][0], wake_line[k][1]);
+        wake = x0 + (x1 - x0) * (-u0) / (u1 - u0);
     }
 
     // Forces from the cylinder's wall particles (those on the circle) and their ghosts.
