@@ -33,7 +33,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var k = 0u; k < count; k++) {
         let j = neighbours[row + 1u + k];
         let r = min_image(position[i] - position[j], params);
-        let a = -vi * volume[j] * laplacian_weight(length(r), h);
+        let a = -vi * volume[j] * laplacian_weight(length(r), h, params.softening);
         coeff[row + 1u + k] = -a;
         diag += a;
         if !fluid {
@@ -45,7 +45,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         b -= vi * params.rho * div_rhs[i] / params.dt;
         for (var g = ghost_start[i]; g < ghost_start[i + 1u]; g++) {
             let gh = ghosts[g];
-            let a = -vi * volume[gh.mother] * gh.share * laplacian_weight(length(gh.offset), h);
+            let a = -vi * volume[gh.mother] * gh.share * laplacian_weight(length(gh.offset), h, params.softening);
             let nb = walls[gh.wall - params.n_fluid].normal;
             let d = dot(min_image(position[gh.mother] - position[gh.wall], params), nb);
             b += a * (-2.0 * params.rho * dot(params.force, nb) * d);

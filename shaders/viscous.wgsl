@@ -29,13 +29,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var k = 0u; k < count; k++) {
         let j = neighbours[row + 1u + k];
         let r = length(min_image(position[i] - position[j], params));
-        lap += (vi - velocity[j]) * (volume[j] * laplacian_weight(r, h));
+        lap += (vi - velocity[j]) * (volume[j] * laplacian_weight(r, h, params.softening));
     }
     for (var g = ghost_start[i]; g < ghost_start[i + 1u]; g++) {
         let gh = ghosts[g];
         let w = walls[gh.wall - params.n_fluid];
         let vg = ghost_velocity(w.condition, velocity[gh.mother], velocity[gh.wall], w.normal);
-        lap += (vi - vg) * (volume[gh.mother] * gh.share * laplacian_weight(length(gh.offset), h));
+        lap += (vi - vg) * (volume[gh.mother] * gh.share * laplacian_weight(length(gh.offset), h, params.softening));
     }
     v_star[i] = vi + params.dt * (params.nu * lap + params.force);
 }

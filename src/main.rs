@@ -9,7 +9,7 @@ use tangent::gpu::AdapterChoice;
 use tangent::plan::Plan;
 use tangent::run::{BackendChoice, RunOptions, make_backend, run};
 use tangent::scene::Scene;
-use tangent::validate::convergence::{SweepError, format_table, sweep};
+use tangent::validate::{SweepError, convergence, cylinder};
 
 #[derive(Parser)]
 #[command(
@@ -196,32 +196,32 @@ fn real_main() -> Result<()> {
             let out = args.out.clone().unwrap_or_else(|| {
                 PathBuf::from("out").join(format!("validate-{}", args.benchmark))
             });
+            let quiet = args.quiet;
+            let mut backend = |scene: Scene| {
+                if !quiet {
+                    eprintln!("validate: {} at dx = {:e} m", scene.name, scene.dx);
+                }
+                make_backend(scene, args.backend, args.adapter.as_deref(), &|m: &str| {
+                    eprintln!("{m}")
+                })
+                .map_err(|e| SweepError::Run(e.to_string()))
+            };
             match args.benchmark.as_str() {
                 "poiseuille" | "couette" | "taylor-green" => {
                     let case = args
                         .case
                         .clone()
                         .unwrap_or_else(|| PathBuf::from(format!("cases/{}.toml", args.benchmark)));
-                    let quiet = args.quiet;
-                    let mut backend = |scene: Scene| {
-                        if !quiet {
-                            eprintln!("validate: {} at dx = {:e} m", scene.name, scene.dx);
-                        }
-                        make_backend(scene, args.backend, args.adapter.as_deref(), &|m: &str| {
-                            eprintln!("{m}")
-                        })
-                        .map_err(|e| SweepError::Run(e.to_string()))
-                    };
-                    let rows = sweep(
+                    let rows = convergence::sweep(
                         &case,
                         &args.resolutions,
                         &args.set,
                         &out,
                         args.reuse,
                         &mut backend,
-                        !args.quiet,
+                        !quiet,
                     )?;
-                    print!("{}", format_table(&rows));
+                    print!("{}", convergence::format_table(&rows));
                     println!("wrote {}", out.join("convergence.csv").display());
                 }
                 "cylinder" => {
@@ -235,26 +235,16 @@ fn real_main() -> Result<()> {
                     } else {
                         args.reynolds.clone()
                     };
-                    let mut backend = |scene: Scene| {
-                        if !args.quiet {
-                            eprintln!("validate: {}", scene.name);
-                        }
-                        make_backend(scene, args.backend, args.adapter.as_deref(), &|m: &str| {
-                            eprintln!("{m}")
-                        })
-                        .map_err(|e| e.to_string())
-                    };
-                    let rows = tangent::validate::cylinder::sweep(
+                    let rows = cylinder::sweep(
                         &cases,
                         &reynolds,
                         &args.set,
                         &out,
                         args.reuse,
                         &mut backend,
-                        !args.quiet,
-                    )
-                    .map_err(anyhow::Error::msg)?;
-                    print!("{}", tangent::validate::cylinder::format_table(&rows));
+                        !quiet,
+                    )?;
+                    print!("{}", cylinder::format_table(&rows));
                     println!("wrote {}", out.join("cylinder.csv").display());
                 }
                 other => bail!(

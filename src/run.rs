@@ -380,7 +380,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             .map(|e| serde_json::to_value(e).expect("errors serialise"));
     }
     if let (Some(Reference::Cylinder { center, diameter }), None) = (scene.reference, &failure) {
-        let c = cylinder::analyse(&p, &scene, center, diameter, force);
+        let c = cylinder::analyse(&p, &scene, center, diameter, force)?;
         write_cylinder_outputs(out, &scene, &p, &c)?;
         summary.re_d = Some(c.re_d);
         summary.wake_length_over_d = Some(c.wake_length_over_d);

@@ -157,3 +157,40 @@ fn reference_data_must_exist_for_the_reynolds_number() {
     assert_eq!(e.key, "validation.reference");
     assert!(e.message.contains("Re = U L / nu = 50"), "{e}");
 }
+
+#[test]
+fn references_and_drives_that_do_not_fit_the_scene() {
+    // (override, key named, words in the message)
+    let cases = [
+        (
+            "validation.reference=\"poiseuille\"",
+            "domain.sides.left.condition",
+            "periodic left and right",
+        ),
+        (
+            "validation.reference=\"cylinder\"",
+            "validation.reference",
+            "exactly one circle",
+        ),
+        (
+            "validation.times=[100.0]",
+            "validation.times",
+            "exact solutions",
+        ),
+        (
+            "drive={ mean_velocity = 1.0e-3, response_time = 10.0 }",
+            "drive",
+            "must be periodic",
+        ),
+        (
+            "sph.laplacian_softening=0",
+            "sph.laplacian_softening",
+            "(0, 0.5]",
+        ),
+    ];
+    for (set, key, words) in cases {
+        let e = refuse(&base(), &[set]);
+        assert_eq!(e.key, key, "--set {set}: {e}");
+        assert!(e.message.contains(words), "--set {set}: {e}");
+    }
+}

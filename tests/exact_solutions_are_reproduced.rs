@@ -80,7 +80,7 @@ fn taylor_green_decays_at_its_rate() {
         "taylor-green: decay rate error {rate:.4}, velocity_linf_rel {:.3e}",
         linf(&e)
     );
-    // Measured at 40 x 40: 2.3 % in the rate, 1.9 % in the velocity at t = 1.
+    // Measured at 40 x 40: 2.3 % in the rate, 2.3 % in the velocity at t = 1.
     assert!(rate < 0.035, "{e}");
     assert!(linf(&e) < 0.05, "{e}");
 }

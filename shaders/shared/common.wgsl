@@ -13,6 +13,10 @@ struct StepParams {
     force: vec2<f32>,
     size: vec2<f32>,
     periodic: vec2<u32>,
+    softening: f32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 struct Wall {
@@ -33,8 +37,6 @@ struct Ghost {
 override KERNEL: u32 = 0u;
 // Neighbour slots per particle; row i is [count, index 0, ..., index CAPACITY - 1].
 override CAPACITY: u32 = 64u;
-// Softening of 1/r in the Laplacian as a fraction of h (sph::operators::ETA_OVER_H).
-override ETA_OVER_H: f32 = 0.01;
 
 const PI: f32 = 3.14159265358979;
 
@@ -87,9 +89,9 @@ fn grad_w(rij: vec2<f32>, h: f32) -> vec2<f32> {
     return rij * (kernel_dw(r, h) / r);
 }
 
-// The Laplacian weight 2 W'(r) r / (r^2 + eta^2) of Eq. 8.
-fn laplacian_weight(r: f32, h: f32) -> f32 {
-    let eta = ETA_OVER_H * h;
+// The Laplacian weight 2 W'(r) r / (r^2 + eta^2) of Eq. 8, eta = softening h.
+fn laplacian_weight(r: f32, h: f32, softening: f32) -> f32 {
+    let eta = softening * h;
     return 2.0 * kernel_dw(r, h) * r / (r * r + eta * eta);
 }
 

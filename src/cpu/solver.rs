@@ -53,15 +53,20 @@ pub struct CpuSolver {
 
 impl CpuSolver {
     pub fn new(scene: Scene) -> CpuSolver {
-        let plan = Plan::for_scene(&scene);
         let particles = Particles::for_scene(&scene);
+        Self::from_state(scene, particles, 0.0)
+    }
+
+    /// Starts from a given state at simulated time `time`.
+    pub fn from_state(scene: Scene, particles: Particles, time: f64) -> CpuSolver {
+        let plan = Plan::for_scene(&scene);
         let neighbour_capacity = NeighbourLists::capacity_for(scene.kernel.support() / scene.dx);
         let (scene_drive, scene_force) = (scene.drive, scene.body_force);
         CpuSolver {
             scene,
             plan,
             particles,
-            time: 0.0,
+            time,
             steps: 0,
             neighbour_capacity,
             drive: scene_drive,

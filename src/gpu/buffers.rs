@@ -19,6 +19,9 @@ pub struct StepParams {
     pub force: [f32; 2],
     pub size: [f32; 2],
     pub periodic: [u32; 2],
+    /// eta / h of the Laplacian.
+    pub softening: f32,
+    pub pad: [u32; 3],
 }
 
 /// A wall particle's normal and condition (0 no-slip, 1 free-slip, 2 zero-gradient).
@@ -131,7 +134,7 @@ mod tests {
 
     #[test]
     fn host_structs_match_their_wgsl_sizes() {
-        assert_eq!(std::mem::size_of::<StepParams>(), 48);
+        assert_eq!(std::mem::size_of::<StepParams>(), 64);
         assert_eq!(std::mem::size_of::<GpuWall>(), 16);
         assert_eq!(std::mem::size_of::<GpuGhost>(), 24);
         assert_eq!(std::mem::size_of::<crate::gpu::passes::GridParams>(), 48);

@@ -135,7 +135,7 @@ impl GpuSolver {
         let speed_projected = MaxSpeed::new(&ctx, &state.v_star, state.n_total)?;
         let shifting = plan
             .has(Stage::Shifting)
-            .then(|| Shifting::new(&ctx, kind, &state, scene.shifting, &speed_projected.result));
+            .then(|| Shifting::new(&ctx, kind, &state, scene.shifting, speed_projected.result()));
         let advection = Advection::new(&ctx, kind, &state);
         let speed_new = MaxSpeed::new(&ctx, &state.velocity, state.n_total)?;
         let status = buffers::storage(&ctx, "status", &[0u32; 8], wgpu::BufferUsages::empty())?;
@@ -293,7 +293,7 @@ impl GpuSolver {
         mark(&mut encoder, 10);
         self.speed_new.record(&mut encoder);
         mark(&mut encoder, 11);
-        encoder.copy_buffer_to_buffer(&self.speed_new.result, 0, &self.status, 0, 4);
+        encoder.copy_buffer_to_buffer(self.speed_new.result(), 0, &self.status, 0, 4);
         encoder.copy_buffer_to_buffer(&st.crossings, 0, &self.status, 4, 4);
         encoder.copy_buffer_to_buffer(&self.search.overflow, 0, &self.status, 8, 4);
         if let Some(g) = &self.ghosts {
@@ -301,7 +301,7 @@ impl GpuSolver {
         }
         if let Some((_, mean)) = &self.drive {
             mean.record(&mut encoder);
-            encoder.copy_buffer_to_buffer(&mean.result, 0, &self.status, 16, 12);
+            encoder.copy_buffer_to_buffer(mean.result(), 0, &self.status, 16, 12);
         }
         self.ctx.queue.submit([encoder.finish()]);
         let status: Vec<u32> =

@@ -139,6 +139,8 @@ impl GpuState {
                 scene.domain.periodic[0] as u32,
                 scene.domain.periodic[1] as u32,
             ],
+            softening: scene.kernel.softening as f32,
+            pad: [0; 3],
         };
         let none = wgpu::BufferUsages::empty();
         let pressure_scale = scene.density * s.speed * s.speed;

@@ -165,6 +165,9 @@ fn one() -> f64 {
 fn default_shifting() -> f64 {
     2.0
 }
+fn default_softening() -> f64 {
+    crate::sph::operators::ETA_OVER_H
+}
 fn default_wall_treatment() -> WallTreatment {
     WallTreatment::Mbt
 }
@@ -181,6 +184,9 @@ pub struct SphSection {
     /// Particle shifting coefficient A (Lind et al. 2012); 0 turns shifting off.
     #[serde(default = "default_shifting")]
     pub shifting: f64,
+    /// eta / h in the Laplacian's 1 / (r^2 + eta^2) (Morris et al. 1997 use 0.1).
+    #[serde(default = "default_softening")]
+    pub laplacian_softening: f64,
 }
 
 impl Default for SphSection {
@@ -190,6 +196,7 @@ impl Default for SphSection {
             h_over_dx: 1.0,
             wall_treatment: default_wall_treatment(),
             shifting: default_shifting(),
+            laplacian_softening: default_softening(),
         }
     }
 }

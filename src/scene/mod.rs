@@ -297,7 +297,14 @@ impl Scene {
                 format!("expected a value in [0.5, 3], found {h_over_dx}"),
             ));
         }
-        let kernel = Kernel::new(case.sph.kernel, h_over_dx * dx);
+        let softening = case.sph.laplacian_softening;
+        if !(softening.is_finite() && (0.0..=0.5).contains(&softening)) || softening == 0.0 {
+            return Err(err(
+                "sph.laplacian_softening",
+                format!("expected eta / h in (0, 0.5], found {softening}"),
+            ));
+        }
+        let kernel = Kernel::new(case.sph.kernel, h_over_dx * dx).with_softening(softening);
         if !(case.sph.shifting.is_finite() && case.sph.shifting >= 0.0) {
             return Err(err(
                 "sph.shifting",

@@ -49,6 +49,9 @@ impl KernelKind {
 pub struct Kernel {
     pub kind: KernelKind,
     pub h: f64,
+    /// eta / h, the softening of 1/r in the Laplacian
+    /// ([`crate::sph::operators::laplacian_weight`]).
+    pub softening: f64,
     sigma: f64,
 }
 
@@ -59,7 +62,17 @@ impl Kernel {
             KernelKind::CubicSpline => 10.0 / (7.0 * PI * h * h),
             KernelKind::WendlandC2 => 7.0 / (4.0 * PI * h * h),
         };
-        Kernel { kind, h, sigma }
+        Kernel {
+            kind,
+            h,
+            softening: crate::sph::operators::ETA_OVER_H,
+            sigma,
+        }
+    }
+
+    /// The same kernel with the Laplacian's softening eta = `softening` h.
+    pub fn with_softening(self, softening: f64) -> Self {
+        Kernel { softening, ..self }
     }
 
     /// Support radius kappa h.

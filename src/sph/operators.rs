@@ -6,7 +6,8 @@
 use super::kernel::Kernel;
 use glam::{DMat2, DVec2};
 
-/// Softening of `1/r` in the Laplacian, as a fraction of h. Two distinct particles (or a
+/// The default softening of `1/r` in the Laplacian, as a fraction of h (case key
+/// `sph.laplacian_softening`). Two distinct particles (or a
 /// particle and a ghost) are never closer than about dx / 2, so eta only guards the
 /// division. Morris et al.'s eta = 0.1 h biases the Laplacian by -1 % at the nearest
 /// neighbours (r = h = dx): the plate flows measured a viscosity 0.6 % low at every
@@ -27,7 +28,7 @@ pub fn grad_w(kernel: &Kernel, rij: DVec2) -> DVec2 {
 /// The Laplacian weight `2 W'(r) r / (r^2 + eta^2)` of Eq. 8 (softened where r -> 0).
 #[inline]
 pub fn laplacian_weight(kernel: &Kernel, r: f64) -> f64 {
-    let eta = ETA_OVER_H * kernel.h;
+    let eta = kernel.softening * kernel.h;
     2.0 * kernel.dw(r) * r / (r * r + eta * eta)
 }
 

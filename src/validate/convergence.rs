@@ -2,11 +2,11 @@
 //! several resolutions, its errors at the end time, and the observed convergence order
 //! between successive resolutions.
 
+use super::{BackendFactory, SweepError, run_or_reuse};
 use crate::output::{csv, write_atomic};
-use crate::run::{Backend, RunOptions, run};
 use crate::scene::{Reference, Scene};
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct ConvergenceRow {
@@ -24,18 +24,6 @@ pub struct ConvergenceRow {
     /// Taylor-Green: |fitted kinetic-energy decay rate / exact - 1|.
     pub decay_rate_error_rel: Option<f64>,
     pub backend: String,
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    #[error(transparent)]
-    Case(#[from] crate::scene::CaseError),
-    #[error("{0}")]
-    Run(String),
-    #[error("{path}: {message}")]
-    Summary { path: PathBuf, message: String },
-    #[error("writing the table")]
-    Io(#[from] std::io::Error),
 }
 
 /// The scene at N spacings across its reference length.
@@ -63,7 +51,7 @@ pub fn sweep(
     extra: &[String],
     out: &Path,
     reuse: bool,
-    backend: &mut dyn FnMut(Scene) -> Result<Box<dyn Backend>, SweepError>,
+    backend: &mut BackendFactory,
     progress: bool,
 ) -> Result<Vec<ConvergenceRow>, SweepError> {
     let mut rows: Vec<ConvergenceRow> = Vec::new();
@@ -71,29 +59,12 @@ pub fn sweep(
         let scene = at_resolution(case, n, extra)?;
         let dir = out.join(format!("n{n}"));
         let summary_path = dir.join("summary.json");
-        let finished = reuse
-            .then(|| read_finished(&summary_path))
-            .transpose()?
-            .flatten();
-        let summary = match finished {
-            Some(s) => s,
-            None => {
-                let mut b = backend(scene.clone())?;
-                let opts = RunOptions {
-                    out_dir: dir.clone(),
-                    max_steps: None,
-                    progress,
-                };
-                let s = run(b.as_mut(), &opts).map_err(|e| {
-                    SweepError::Run(format!(
-                        "{} at {n} spacings: {e} (outputs so far in {})",
-                        scene.name,
-                        dir.display()
-                    ))
-                })?;
-                serde_json::to_value(&s).expect("a summary serialises")
-            }
+        let finished = |v: &serde_json::Value| {
+            v.pointer("/status").and_then(|s| s.as_str()) == Some("completed")
+                && v.pointer("/errors/velocity_linf_rel").is_some()
         };
+        let spacing = scene.dx;
+        let summary = run_or_reuse(scene, &dir, reuse, finished, backend, progress)?;
         let get = |key: &str| -> Result<f64, SweepError> {
             summary
                 .pointer(key)
@@ -117,7 +88,7 @@ pub fn sweep(
         };
         rows.push(ConvergenceRow {
             spacings: n,
-            spacing_m: scene.dx,
+            spacing_m: spacing,
             particles: get("/particles")? as usize,
             steps: get("/steps")? as u64,
             wall_time_s: get("/wall_time_s")?,
@@ -178,22 +149,6 @@ pub fn sweep(
     let json = serde_json::to_string_pretty(&rows).expect("rows serialise");
     write_atomic(&out.join("convergence.json"), json.as_bytes())?;
     Ok(rows)
-}
-
-/// A summary.json of a run that finished with errors computed, or `None`.
-fn read_finished(path: &Path) -> Result<Option<serde_json::Value>, SweepError> {
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return Ok(None);
-    };
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| SweepError::Summary {
-        path: path.to_path_buf(),
-        message: format!("not valid JSON: {e}"),
-    })?;
-    let done = matches!(
-        v.pointer("/status").and_then(|s| s.as_str()),
-        Some("completed")
-    ) && v.pointer("/errors/velocity_linf_rel").is_some();
-    Ok(done.then_some(v))
 }
 
 /// The table as text, one row per resolution.

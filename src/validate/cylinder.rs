@@ -2,8 +2,8 @@
 //! along the centre line behind the cylinder, and the drag from the pressure and viscous
 //! forces that the cylinder's wall particles and their ghosts exert on the fluid.
 
-use crate::cpu::CpuSolver;
 use crate::cpu::stages::Neighbourhood;
+use crate::cpu::{CpuSolver, StepError};
 use crate::particles::Particles;
 use crate::scene::Scene;
 use crate::sph::operators;
@@ -18,8 +18,8 @@ pub struct CylinderResult {
     /// The seed's Re = U D / (2 nu), on the radius.
     pub re_seed: f64,
     pub mean_velocity: f64,
-    /// From the rear of the cylinder to where u_x on the centre line turns positive, over D
-    /// (0 without a recirculation).
+    /// From the rear of the cylinder to where u_x on the centre line turns positive again,
+    /// over D (0 without a recirculation).
     pub wake_length_over_d: f64,
     /// 2 F_x / (rho U^2 D) with F the pressure and viscous force on the cylinder.
     pub drag_coefficient: f64,
@@ -34,14 +34,15 @@ pub struct CylinderResult {
     pub wake_line: Vec<[f64; 3]>,
 }
 
-/// Analyses a state of a cylinder scene under body force `force`.
+/// Analyses a state of a cylinder scene under body force `force`; fails only where the
+/// state's neighbour lists overflow.
 pub fn analyse(
     p: &Particles,
     scene: &Scene,
     center: DVec2,
     diameter: f64,
     force: DVec2,
-) -> CylinderResult {
+) -> Result<CylinderResult, StepError> {
     let rho = scene.density;
     let radius = 0.5 * diameter;
     let u = p.mean_velocity().x;
@@ -72,17 +73,7 @@ pub fn analyse(
             ]
         })
         .collect();
-    // The recirculation ends at the first zero of u after its most negative value, so that
-    // the noise of the samples right at the surface does not end it early.
-    let mut wake = 0.0;
-    let lowest = (0..wake_line.len()).min_by(|a, b| wake_line[*a][1].total_cmp(&wake_line[*b][1]));
-    if let Some(m) = lowest.filter(|m| wake_line[*m][1] < 0.0)
-        && let Some(k) = (m + 1..wake_line.len()).find(|k| wake_line[*k][1] >= 0.0)
-    {
-        let (x0, u0) = (wake_line[k - 1][0], wake_line[k - 1][1]);
-        let (x1, u1) = (wake_line[k][0], wake_line[k][1]);
-        wake = x0 + (x1 - x0) * (-u0) / (u1 - u0);
-    }
+    let wake = wake_end(&wake_line, scene.dx / diameter, 0.5 * length / diameter);
 
     // Forces from the cylinder's wall particles (those on the circle) and their ghosts.
     let on_circle: Vec<bool> = (0..p.len())
@@ -92,64 +83,54 @@ pub fn analyse(
                     < 1e-6 * scene.dx
         })
         .collect();
-    let mut solver = CpuSolver::new(scene.clone());
-    solver.particles = p.clone();
-    let (pressure_force, viscous_force) = match solver.neighbourhood() {
-        Ok((nl, gl)) => {
-            let nb = Neighbourhood::of(&solver, &nl, &gl);
-            let mut fp = DVec2::ZERO;
-            let mut fv = DVec2::ZERO;
-            for i in 0..p.n_fluid {
-                let real = || {
-                    nb.real(i)
-                        .filter(|(j, _, _)| on_circle[*j])
-                        .collect::<Vec<_>>()
-                };
-                let ghosts: Vec<_> = nb
-                    .ghosts_of(i)
-                    .iter()
-                    .filter(|g| on_circle[g.wall as usize])
-                    .collect();
-                // The pressure force in the momentum-exchange form V_i V_j (p_i + p_j)
-                // grad W: antisymmetric in i and j, so that it is the force on the wall
-                // particles and ghosts standing for the cylinder (Eq. 6's p_j - p_i form is
-                // consistent but not a pair force).
-                let pairs = real()
-                    .into_iter()
-                    .map(|(j, r, vol)| (r, vol, p.pressure[j]))
-                    .chain(ghosts.iter().map(|g| {
-                        (
-                            g.offset,
-                            nb.ghost_volume(g),
-                            p.pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
-                        )
-                    }));
-                let mut grad = DVec2::ZERO;
-                for (r, vol, pj) in pairs {
-                    grad += vol * (p.pressure[i] + pj) * operators::grad_w(&scene.kernel, r);
-                }
-                let velocities = real()
-                    .into_iter()
-                    .map(|(j, r, vol)| (r, vol, p.velocity[j]))
-                    .chain(ghosts.iter().map(|g| {
-                        (
-                            g.offset,
-                            nb.ghost_volume(g),
-                            nb.ghost_velocity(g, &p.velocity),
-                        )
-                    }));
-                let lap = operators::vector_laplacian(&scene.kernel, p.velocity[i], velocities);
-                // The cylinder's force on the fluid, m a; the fluid's on the cylinder is
-                // the opposite.
-                fp -= p.mass[i] * (-grad / rho);
-                fv -= p.mass[i] * (nu * lap);
-            }
-            (fp, fv)
+    let solver = CpuSolver::from_state(scene.clone(), p.clone(), 0.0);
+    let (nl, gl) = solver.neighbourhood()?;
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
+    let mut pressure_force = DVec2::ZERO;
+    let mut viscous_force = DVec2::ZERO;
+    for i in 0..p.n_fluid {
+        let real: Vec<_> = nb.real(i).filter(|(j, _, _)| on_circle[*j]).collect();
+        let ghosts: Vec<_> = nb
+            .ghosts_of(i)
+            .iter()
+            .filter(|g| on_circle[g.wall as usize])
+            .collect();
+        // The pressure force in the momentum-exchange form V_i V_j (p_i + p_j) grad W:
+        // antisymmetric in i and j, so that it is the force on the wall particles and
+        // ghosts standing for the cylinder (Eq. 6's p_j - p_i form is consistent but not a
+        // pair force).
+        let pairs = real
+            .iter()
+            .map(|&(j, r, vol)| (r, vol, p.pressure[j]))
+            .chain(ghosts.iter().map(|g| {
+                (
+                    g.offset,
+                    nb.ghost_volume(g),
+                    p.pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
+                )
+            }));
+        let mut grad = DVec2::ZERO;
+        for (r, vol, pj) in pairs {
+            grad += vol * (p.pressure[i] + pj) * operators::grad_w(&scene.kernel, r);
         }
-        Err(_) => (DVec2::splat(f64::NAN), DVec2::splat(f64::NAN)),
-    };
+        let velocities = real
+            .iter()
+            .map(|&(j, r, vol)| (r, vol, p.velocity[j]))
+            .chain(ghosts.iter().map(|g| {
+                (
+                    g.offset,
+                    nb.ghost_volume(g),
+                    nb.ghost_velocity(g, &p.velocity),
+                )
+            }));
+        let lap = operators::vector_laplacian(&scene.kernel, p.velocity[i], velocities);
+        // m a is the cylinder's force on the fluid; the fluid's on the cylinder is the
+        // opposite.
+        pressure_force -= p.mass[i] * (-grad / rho);
+        viscous_force -= p.mass[i] * (nu * lap);
+    }
     let fluid_mass: f64 = p.mass[..p.n_fluid].iter().sum();
-    CylinderResult {
+    Ok(CylinderResult {
         re_d: u * diameter / nu,
         re_seed: u * diameter / (2.0 * nu),
         mean_velocity: u,
@@ -159,6 +140,27 @@ pub fn analyse(
         drag_coefficient_viscous: viscous_force.x / q,
         drag_coefficient_momentum: force.x * fluid_mass / q,
         wake_line,
+    })
+}
+
+/// Where the recirculation on a centre line [(x - x_rear) / D, u / U, ..] ends: the first
+/// point where u turns positive again after turning negative, by linear interpolation,
+/// searched over `from..=to` (in D). The samples closer to the rear than one spacing are
+/// mostly ghosts and wall particles, and beyond halfway to the next cylinder of the
+/// periodic row lies the front stagnation region, so both are left out. 0 without a
+/// recirculation; `to` where it does not end inside the search (a lower bound).
+pub fn wake_end(line: &[[f64; 3]], from: f64, to: f64) -> f64 {
+    let searched: Vec<&[f64; 3]> = line.iter().filter(|r| r[0] >= from && r[0] <= to).collect();
+    let Some(first) = searched.iter().position(|r| r[1] < 0.0) else {
+        return 0.0;
+    };
+    match (first + 1..searched.len()).find(|k| searched[*k][1] >= 0.0) {
+        Some(k) => {
+            let (x0, u0) = (searched[k - 1][0], searched[k - 1][1]);
+            let (x1, u1) = (searched[k][0], searched[k][1]);
+            x0 + (x1 - x0) * (-u0) / (u1 - u0)
+        }
+        None => to,
     }
 }
 
@@ -282,49 +284,25 @@ pub fn sweep(
     extra: &[String],
     out: &std::path::Path,
     reuse: bool,
-    backend: &mut dyn FnMut(Scene) -> Result<Box<dyn crate::run::Backend>, String>,
+    backend: &mut super::BackendFactory,
     progress: bool,
-) -> Result<Vec<CylinderRow>, String> {
+) -> Result<Vec<CylinderRow>, super::SweepError> {
     let mut rows = Vec::new();
     for &re in reynolds {
-        let case = cases.join(format!("cylinder-re{re}.toml"));
+        let scene = Scene::load(&cases.join(format!("cylinder-re{re}.toml")), extra)?;
         let dir = out.join(format!("re{re}"));
-        let summary_path = dir.join("summary.json");
-        let finished = if reuse {
-            std::fs::read_to_string(&summary_path)
-                .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-                .filter(|v| v.pointer("/re_d").is_some_and(|x| x.is_number()))
-        } else {
-            None
-        };
-        let summary = match finished {
-            Some(v) => v,
-            None => {
-                let scene = Scene::load(&case, extra).map_err(|e| e.to_string())?;
-                let mut b = backend(scene)?;
-                let opts = crate::run::RunOptions {
-                    out_dir: dir.clone(),
-                    max_steps: None,
-                    progress,
-                };
-                let s = crate::run::run(b.as_mut(), &opts).map_err(|e| {
-                    format!(
-                        "{}: {e} (outputs so far in {})",
-                        case.display(),
-                        dir.display()
-                    )
-                })?;
-                serde_json::to_value(&s).expect("a summary serialises")
-            }
-        };
+        let finished = |v: &serde_json::Value| v.pointer("/re_d").is_some_and(|x| x.is_number());
+        let summary = super::run_or_reuse(scene, &dir, reuse, finished, backend, progress)?;
         rows.push(
             CylinderRow::from_summary(&summary, re as f64).ok_or_else(|| {
-                format!("{}: not a finished cylinder run", summary_path.display())
+                super::SweepError::Summary {
+                    path: dir.join("summary.json"),
+                    message: "not a finished cylinder run".into(),
+                }
             })?,
         );
     }
-    std::fs::create_dir_all(out).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(out)?;
     let first = |l: &[(f64, String)]| l.first().map(|x| x.0).unwrap_or(f64::NAN);
     let table: Vec<Vec<f64>> = rows
         .iter()
@@ -342,7 +320,6 @@ pub fn sweep(
             ]
         })
         .collect();
-    let io = |e: std::io::Error| e.to_string();
     crate::output::csv::write_table(
         &out.join("cylinder.csv"),
         "Flow past a cylinder: wake length and drag against Dennis & Chang (1970) (the first literature value at the case's Re_D; all of them in cylinder.json); empty where there is none",
@@ -358,10 +335,9 @@ pub fn sweep(
             "particles",
         ],
         &table,
-    )
-    .map_err(io)?;
+    )?;
     let json = serde_json::to_string_pretty(&rows).expect("rows serialise");
-    crate::output::write_atomic(&out.join("cylinder.json"), json.as_bytes()).map_err(io)?;
+    crate::output::write_atomic(&out.join("cylinder.json"), json.as_bytes())?;
     let lit: Vec<(f64, f64, String)> = literature()
         .into_iter()
         .filter(|l| l.quantity == "wake_length_over_d")
@@ -376,7 +352,31 @@ pub fn sweep(
         "Wake length behind a cylinder",
         &runs,
         &lit,
-    )
-    .map_err(io)?;
+    )?;
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wake_ends_where_u_turns_positive_past_the_surface_noise() {
+        // Noise at the rear (x < 0.2), a recirculation to x = 0.9, a negative sample at
+        // the front stagnation point (x = 5.9) beyond the search.
+        let line: Vec<[f64; 3]> = (1..=59)
+            .map(|k| {
+                let x = 0.1 * k as f64;
+                let u = match k {
+                    1 => 0.01,
+                    59 => -0.02,
+                    _ => x - 0.9,
+                };
+                [x, u, 0.0]
+            })
+            .collect();
+        assert!((wake_end(&line, 0.15, 3.0) - 0.9).abs() < 1e-9);
+        assert_eq!(wake_end(&line, 1.0, 3.0), 0.0, "no reversal in the window");
+        assert_eq!(wake_end(&line, 0.15, 0.5), 0.5, "no end in the window");
+    }
 }

@@ -110,11 +110,7 @@ pub(crate) fn pipelines(
                     module: &module,
                     entry_point: Some(name),
                     compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &[
-                            ("KERNEL", kernel_id(kernel)),
-                            ("CAPACITY", capacity as f64),
-                            ("ETA_OVER_H", crate::sph::operators::ETA_OVER_H),
-                        ],
+                        constants: &[("KERNEL", kernel_id(kernel)), ("CAPACITY", capacity as f64)],
                         zero_initialize_workgroup_memory: false,
                     },
                     cache: None,

@@ -19,35 +19,51 @@ struct ReduceParams {
     pad: [u32; 2],
 }
 
-/// max |v| of a velocity buffer into a one-entry result buffer.
-pub struct MaxSpeed {
+/// A two-level, fixed-order reduction shader: its first entry point reduces `n` entries to
+/// one partial of `widths.0` floats per workgroup of 256, its second reduces the partials
+/// in one workgroup into a result of `widths.1` floats. Bindings: the parameters, the
+/// inputs, the partials, the result.
+struct Reduction {
+    label: &'static str,
     partial: wgpu::ComputePipeline,
     last: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     groups: u32,
-    pub result: wgpu::Buffer,
+    result: wgpu::Buffer,
 }
 
-impl MaxSpeed {
-    pub fn new(ctx: &GpuContext, velocity: &wgpu::Buffer, n: u32) -> Result<MaxSpeed, GpuError> {
+impl Reduction {
+    fn new(
+        ctx: &GpuContext,
+        label: &'static str,
+        source: &str,
+        entries: [&str; 2],
+        inputs: &[&wgpu::Buffer],
+        n: u32,
+        widths: (usize, usize),
+    ) -> Result<Reduction, GpuError> {
+        let (partial_floats, result_floats) = widths;
         use Binding::*;
-        let layout = bind_group_layout(ctx, "max_speed", &[Uniform, Read, ReadWrite, ReadWrite]);
+        let mut kinds = vec![Uniform];
+        kinds.extend(inputs.iter().map(|_| Read));
+        kinds.extend([ReadWrite, ReadWrite]);
+        let layout = bind_group_layout(ctx, label, &kinds);
         let mut p = pipelines(
             ctx,
-            "max_speed",
-            include_str!("../../../shaders/max_speed.wgsl"),
+            label,
+            source,
             &layout,
-            &["partial_max", "final_max"],
+            &entries,
             1,
             KernelKind::QuinticSpline,
         );
-        let last = p.pop().expect("entry");
-        let partial = p.pop().expect("entry");
+        let last = p.pop().expect("two entry points");
+        let partial = p.pop().expect("two entry points");
         let groups = n.div_ceil(256).max(1);
         let none = wgpu::BufferUsages::empty();
         let params = buffers::uniform(
             ctx,
-            "max_speed params",
+            label,
             &ReduceParams {
                 n,
                 groups,
@@ -56,18 +72,17 @@ impl MaxSpeed {
         );
         let partials = buffers::storage(
             ctx,
-            "max_speed partials",
-            &vec![0.0f32; groups as usize],
+            label,
+            &vec![0.0f32; partial_floats * groups as usize],
             none,
         )?;
-        let result = buffers::storage(ctx, "max_speed result", &[0.0f32], none)?;
-        let bind = bind_group(
-            ctx,
-            "max_speed",
-            &layout,
-            &[&params, velocity, &partials, &result],
-        );
-        Ok(MaxSpeed {
+        let result = buffers::storage(ctx, label, &vec![0.0f32; result_floats], none)?;
+        let mut bound = vec![&params];
+        bound.extend_from_slice(inputs);
+        bound.extend([&partials, &result]);
+        let bind = bind_group(ctx, label, &layout, &bound);
+        Ok(Reduction {
+            label,
             partial,
             last,
             bind,
@@ -76,87 +91,66 @@ impl MaxSpeed {
         })
     }
 
-    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+    fn record(&self, encoder: &mut wgpu::CommandEncoder) {
         dispatch(
             encoder,
-            "partial_max",
-            &self.bind,
-            &[(&self.partial, self.groups)],
-        );
-        dispatch(encoder, "final_max", &self.bind, &[(&self.last, 1)]);
-    }
-}
-
-/// The fluid's volume-weighted velocity sums [sum V v_x, sum V v_y, sum V] into a
-/// three-entry result buffer (`shaders/mean_velocity.wgsl`).
-pub struct MeanVelocity {
-    partial: wgpu::ComputePipeline,
-    last: wgpu::ComputePipeline,
-    bind: wgpu::BindGroup,
-    groups: u32,
-    pub result: wgpu::Buffer,
-}
-
-impl MeanVelocity {
-    pub fn new(ctx: &GpuContext, s: &GpuState) -> Result<MeanVelocity, GpuError> {
-        use Binding::*;
-        let layout = bind_group_layout(
-            ctx,
-            "mean_velocity",
-            &[Uniform, Read, Read, ReadWrite, ReadWrite],
-        );
-        let mut p = pipelines(
-            ctx,
-            "mean_velocity",
-            include_str!("../../../shaders/mean_velocity.wgsl"),
-            &layout,
-            &["partial_sum", "final_sum"],
-            1,
-            KernelKind::QuinticSpline,
-        );
-        let last = p.pop().expect("entry");
-        let partial = p.pop().expect("entry");
-        let n = s.n_fluid;
-        let groups = n.div_ceil(256).max(1);
-        let none = wgpu::BufferUsages::empty();
-        let params = buffers::uniform(
-            ctx,
-            "mean_velocity params",
-            &ReduceParams {
-                n,
-                groups,
-                pad: [0; 2],
-            },
-        );
-        let partials = buffers::storage(
-            ctx,
-            "mean_velocity partials",
-            &vec![[0.0f32; 4]; groups as usize],
-            none,
-        )?;
-        let result = buffers::storage(ctx, "mean_velocity result", &[0.0f32; 3], none)?;
-        let bind = bind_group(
-            ctx,
-            "mean_velocity",
-            &layout,
-            &[&params, &s.velocity, &s.volume, &partials, &result],
-        );
-        Ok(MeanVelocity {
-            partial,
-            last,
-            bind,
-            groups,
-            result,
-        })
-    }
-
-    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
-        dispatch(
-            encoder,
-            "mean_velocity",
+            self.label,
             &self.bind,
             &[(&self.partial, self.groups), (&self.last, 1)],
         );
+    }
+}
+
+/// max |v| of a velocity buffer into a one-entry result buffer (`shaders/max_speed.wgsl`).
+pub struct MaxSpeed(Reduction);
+
+impl MaxSpeed {
+    pub fn new(ctx: &GpuContext, velocity: &wgpu::Buffer, n: u32) -> Result<MaxSpeed, GpuError> {
+        Ok(MaxSpeed(Reduction::new(
+            ctx,
+            "max_speed",
+            include_str!("../../../shaders/max_speed.wgsl"),
+            ["partial_max", "final_max"],
+            &[velocity],
+            n,
+            (1, 1),
+        )?))
+    }
+
+    /// One f32: max |v|.
+    pub fn result(&self) -> &wgpu::Buffer {
+        &self.0.result
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.0.record(encoder);
+    }
+}
+
+/// The fluid's volume-weighted velocity sums into a three-entry result buffer
+/// (`shaders/mean_velocity.wgsl`).
+pub struct MeanVelocity(Reduction);
+
+impl MeanVelocity {
+    pub fn new(ctx: &GpuContext, s: &GpuState) -> Result<MeanVelocity, GpuError> {
+        Ok(MeanVelocity(Reduction::new(
+            ctx,
+            "mean_velocity",
+            include_str!("../../../shaders/mean_velocity.wgsl"),
+            ["partial_sum", "final_sum"],
+            &[&s.velocity, &s.volume],
+            s.n_fluid,
+            (4, 3),
+        )?))
+    }
+
+    /// Three f32: [sum V v_x, sum V v_y, sum V].
+    pub fn result(&self) -> &wgpu::Buffer {
+        &self.0.result
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.0.record(encoder);
     }
 }
 
