@@ -169,6 +169,7 @@ fn real_main() -> Result<()> {
                 None => AdapterChoice::Best,
             };
             let mut rows = Vec::new();
+            let mut failed: Vec<String> = Vec::new();
             for backend in &args.backends {
                 let gpu = match backend.as_str() {
                     "cpu" => None,
@@ -177,13 +178,12 @@ fn real_main() -> Result<()> {
                 };
                 for &n in &args.particles {
                     eprintln!("bench: {backend}, about {n} particles ...");
-                    rows.push(tangent::bench::bench_one(
-                        &args.case,
-                        n,
-                        gpu,
-                        args.warmup,
-                        args.steps,
-                    )?);
+                    // A row that fails (an N beyond the device's buffer limits) is reported
+                    // and the others are still measured and written.
+                    match tangent::bench::bench_one(&args.case, n, gpu, args.warmup, args.steps) {
+                        Ok(row) => rows.push(row),
+                        Err(e) => failed.push(format!("{backend}, about {n} particles: {e:#}")),
+                    }
                 }
             }
             tangent::bench::print_table(&rows);
@@ -191,6 +191,13 @@ fn real_main() -> Result<()> {
             let path = args.out.join("bench.json");
             tangent::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
             println!("wrote {}", path.display());
+            if !failed.is_empty() {
+                bail!(
+                    "{} row(s) not measured:\n  {}",
+                    failed.len(),
+                    failed.join("\n  ")
+                );
+            }
         }
         Command::Validate(args) => {
             let out = args.out.clone().unwrap_or_else(|| {
