@@ -47,7 +47,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let j = neighbours[row + 1u + k];
         let g = grad_w(min_image(position[i] - position[j], params), h) * volume[j];
         grad_c += g;
-        let dv = v_star[j] - vi;
+        var vj = v_star[j];
+        if j >= params.n_fluid {
+            let wj = walls[j - params.n_fluid];
+            vj = wall_velocity_seen(wj.condition, vi, vj, wj.normal);
+        }
+        let dv = vj - vi;
         gx += dv * g.x;
         gy += dv * g.y;
     }

@@ -29,7 +29,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var k = 0u; k < count; k++) {
         let j = neighbours[row + 1u + k];
         let r = length(min_image(position[i] - position[j], params));
-        lap += (vi - velocity[j]) * (volume[j] * laplacian_weight(r, h, params.softening));
+        var vj = velocity[j];
+        if j >= params.n_fluid {
+            let wj = walls[j - params.n_fluid];
+            vj = wall_velocity_seen(wj.condition, vi, vj, wj.normal);
+        }
+        lap += (vi - vj) * (volume[j] * laplacian_weight(r, h, params.softening));
     }
     for (var g = ghost_start[i]; g < ghost_start[i + 1u]; g++) {
         let gh = ghosts[g];

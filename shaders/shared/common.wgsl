@@ -113,3 +113,15 @@ fn ghost_velocity(condition: u32, v_mother: vec2<f32>, v_wall: vec2<f32>, n: vec
         default: { return 2.0 * v_wall - v_mother; }
     }
 }
+
+// The velocity wall particle j shows fluid particle i in velocity sums: its own for a
+// no-slip wall, i's tangential velocity for a free-slip or zero-gradient wall (no shear).
+// CPU twin: WallCondition::wall_velocity_seen.
+fn wall_velocity_seen(condition: u32, v_fluid: vec2<f32>, v_wall: vec2<f32>, n: vec2<f32>) -> vec2<f32> {
+    if condition == 0u {
+        return v_wall;
+    }
+    let rel = v_fluid - v_wall;
+    return v_wall + rel - dot(rel, n) * n;
+}
+

@@ -91,17 +91,31 @@ impl<'a> Neighbourhood<'a> {
         -2.0 * rho * force.dot(n) * d
     }
 
+    /// Velocity of real neighbour j as fluid particle i sees it: its entry in `v`, or for a
+    /// wall particle the velocity its condition shows i.
+    #[inline]
+    pub fn neighbour_velocity(&self, i: usize, j: usize, v: &[DVec2]) -> DVec2 {
+        let p = self.particles;
+        if p.is_fluid(j) {
+            return v[j];
+        }
+        let k = j - p.n_fluid;
+        p.wall_condition[k].wall_velocity_seen(v[i], v[j], p.wall_normal[k])
+    }
+
     /// Samples (r_ij, V_j, v_j) of a velocity field, ghosts included.
     pub fn velocity_samples<'b>(
         &'b self,
         i: usize,
         v: &'b [DVec2],
     ) -> impl Iterator<Item = (DVec2, f64, DVec2)> + 'b {
-        self.real(i).map(move |(j, r, vol)| (r, vol, v[j])).chain(
-            self.ghosts_of(i)
-                .iter()
-                .map(move |g| (g.offset, self.ghost_volume(g), self.ghost_velocity(g, v))),
-        )
+        self.real(i)
+            .map(move |(j, r, vol)| (r, vol, self.neighbour_velocity(i, j, v)))
+            .chain(
+                self.ghosts_of(i)
+                    .iter()
+                    .map(move |g| (g.offset, self.ghost_volume(g), self.ghost_velocity(g, v))),
+            )
     }
 }
 

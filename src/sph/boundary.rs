@@ -38,6 +38,22 @@ impl WallCondition {
             WallCondition::ZeroGradient => v_mother,
         }
     }
+
+    /// Velocity a wall particle shows fluid particle `v_fluid` in the velocity sums
+    /// (viscous, divergence, velocity gradient). A no-slip wall shows its own velocity. A
+    /// free-slip or zero-gradient wall shows the fluid's own tangential velocity, so that
+    /// it exerts no shear on the fluid (seed Eq. 21, du/dn = 0): seen at its own velocity
+    /// it would act as a partly no-slip wall.
+    #[inline]
+    pub fn wall_velocity_seen(self, v_fluid: DVec2, v_wall: DVec2, normal: DVec2) -> DVec2 {
+        match self {
+            WallCondition::NoSlip => v_wall,
+            WallCondition::FreeSlip | WallCondition::ZeroGradient => {
+                let rel = v_fluid - v_wall;
+                v_wall + rel - rel.dot(normal) * normal
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -53,5 +69,17 @@ mod tests {
         assert!((mid(WallCondition::NoSlip) - vb).length() < 1e-15);
         assert!(((mid(WallCondition::FreeSlip) - vb).dot(n)).abs() < 1e-15);
         assert_eq!(WallCondition::ZeroGradient.ghost_velocity(vj, vb, n), vj);
+    }
+
+    #[test]
+    fn free_slip_wall_shows_no_tangential_velocity_difference() {
+        let n = DVec2::new(0.6, 0.8);
+        let vb = DVec2::new(0.3, -0.1);
+        let vi = DVec2::new(1.0, 2.0);
+        let t = n.perp();
+        let seen = WallCondition::FreeSlip.wall_velocity_seen(vi, vb, n);
+        assert!((vi - seen).dot(t).abs() < 1e-15);
+        assert!(((seen - vb).dot(n)).abs() < 1e-15);
+        assert_eq!(WallCondition::NoSlip.wall_velocity_seen(vi, vb, n), vb);
     }
 }
