@@ -31,6 +31,11 @@ fn partial_max(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_inv
     var m = 0.0;
     if gid.x < rp.n {
         m = length(velocity[gid.x]);
+        // NaN or Inf becomes the largest f32, so that the maximum carries it to the host
+        // (max() may drop a NaN); the exponent bits are tested because x != x may be folded.
+        if (bitcast<u32>(m) & 0x7f800000u) == 0x7f800000u {
+            m = 3.4e38;
+        }
     }
     tile[lid.x] = m;
     tree_max(lid.x);

@@ -25,6 +25,7 @@
 
 pub mod bench;
 pub mod cpu;
+pub mod diagnostics;
 pub mod gpu;
 pub mod output;
 pub mod particles;

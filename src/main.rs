@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use tangent::Particles;
 use tangent::gpu::AdapterChoice;
+use tangent::output::checkpoint::{self, SolverState};
 use tangent::plan::Plan;
-use tangent::run::{BackendChoice, RunOptions, make_backend, run};
+use tangent::run::{BackendChoice, RunOptions, RunState, make_backend, run};
 use tangent::scene::Scene;
 use tangent::validate::{SweepError, convergence, cylinder};
 
@@ -107,8 +108,22 @@ struct CaseArgs {
 
 #[derive(Args)]
 struct RunArgs {
-    #[command(flatten)]
-    case: CaseArgs,
+    /// The case file (TOML).
+    #[arg(required_unless_present = "resume")]
+    case: Option<PathBuf>,
+    /// Override any case value: `--set fluid.viscosity=2e-3` (repeatable). With --resume,
+    /// applied to the checkpoint's case (the resumed run then differs from an
+    /// uninterrupted one).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Particles across the domain's shorter side, wall rows included.
+    #[arg(long, value_name = "N", conflicts_with = "resume")]
+    resolution: Option<u32>,
+    /// Go on from DIR/checkpoint.bin (written on checkpoint steps and when a run stops) to
+    /// the case's end, writing into DIR. A CPU run resumed without --set reproduces the
+    /// uninterrupted run bit for bit.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "out"])]
+    resume: Option<PathBuf>,
     /// Stop after N steps and write the outputs as at a normal end.
     #[arg(long, value_name = "N")]
     max_steps: Option<u64>,
@@ -129,12 +144,34 @@ struct RunArgs {
 
 impl CaseArgs {
     fn load(&self) -> Result<Scene> {
-        let mut overrides = self.set.clone();
-        if let Some(n) = self.resolution {
-            overrides.push(format!("resolution={{ particles = {n} }}"));
-        }
-        Ok(Scene::load(&self.case, &overrides)?)
+        load_case(&self.case, &self.set, self.resolution)
     }
+}
+
+fn load_case(case: &std::path::Path, set: &[String], resolution: Option<u32>) -> Result<Scene> {
+    let mut overrides = set.to_vec();
+    if let Some(n) = resolution {
+        overrides.push(format!("resolution={{ particles = {n} }}"));
+    }
+    Ok(Scene::load(case, &overrides)?)
+}
+
+/// The scene, the solver state and the driver state of `dir/checkpoint.bin`.
+fn load_checkpoint(
+    dir: &std::path::Path,
+    set: &[String],
+) -> Result<(Scene, SolverState, RunState)> {
+    let c = checkpoint::read(dir)?;
+    let file = format!(
+        "{} (the case of {})",
+        c.case_file,
+        dir.join(checkpoint::FILE_NAME).display()
+    );
+    let scene = Scene::from_source(&file, &c.case, set)?;
+    let state = c
+        .solver_state(&scene)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
+    Ok((scene, state, c.run))
 }
 
 fn main() -> ExitCode {
@@ -208,9 +245,13 @@ fn real_main() -> Result<()> {
                 if !quiet {
                     eprintln!("validate: {} at dx = {:e} m", scene.name, scene.dx);
                 }
-                make_backend(scene, args.backend, args.adapter.as_deref(), &|m: &str| {
-                    eprintln!("{m}")
-                })
+                make_backend(
+                    scene,
+                    args.backend,
+                    args.adapter.as_deref(),
+                    None,
+                    &|m: &str| eprintln!("{m}"),
+                )
                 .map_err(|e| SweepError::Run(e.to_string()))
             };
             match args.benchmark.as_str() {
@@ -284,18 +325,39 @@ fn real_main() -> Result<()> {
             }
         }
         Command::Run(args) => {
-            let scene = args.case.load()?;
-            let out = args
-                .out
-                .clone()
-                .unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+            let (scene, start, resume) = match (&args.resume, &args.case) {
+                (Some(dir), _) => {
+                    let (scene, state, run) = load_checkpoint(dir, &args.set)?;
+                    (scene, Some(state), Some(run))
+                }
+                (None, Some(case)) => (load_case(case, &args.set, args.resolution)?, None, None),
+                (None, None) => bail!("run: expected a case file or --resume DIR"),
+            };
+            let out = match (&args.resume, &args.out) {
+                (Some(dir), _) | (None, Some(dir)) => dir.clone(),
+                (None, None) => PathBuf::from("out").join(&scene.name),
+            };
             let quiet = args.quiet;
-            let mut backend =
-                make_backend(scene, args.backend, args.adapter.as_deref(), &|m: &str| {
+            if let (Some(s), false) = (&start, quiet) {
+                eprintln!(
+                    "resuming {} from {} at step {}, t = {:.6e} s",
+                    scene.name,
+                    out.join(checkpoint::FILE_NAME).display(),
+                    s.steps,
+                    s.time
+                );
+            }
+            let mut backend = make_backend(
+                scene,
+                args.backend,
+                args.adapter.as_deref(),
+                start,
+                &|m: &str| {
                     if !quiet {
                         eprintln!("{m}");
                     }
-                })?;
+                },
+            )?;
             if !args.quiet {
                 let n = Particles::for_scene(backend.scene());
                 eprintln!(
@@ -313,6 +375,7 @@ fn real_main() -> Result<()> {
                 out_dir: out.clone(),
                 max_steps: args.max_steps,
                 progress: !args.quiet,
+                resume,
             };
             let summary = run(backend.as_mut(), &opts).with_context(|| {
                 format!(

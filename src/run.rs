@@ -3,12 +3,15 @@
 //! the last good state).
 
 use crate::cpu::{CpuSolver, StepError, StepReport};
+use crate::diagnostics::{RunDiagnostics, StateDiagnostics};
+use crate::output::checkpoint::{self, SolverState};
 use crate::output::{csv, plot, summary::Summary, vtk};
 use crate::particles::Particles;
 use crate::scene::{Reference, Scene};
 use crate::validate::exact::{self, ExactErrors, ExactSolution};
 use crate::validate::{cavity, cylinder};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -37,6 +40,17 @@ pub trait Backend {
     fn steps(&self) -> u64;
     /// The current state (a GPU backend downloads it).
     fn particles(&mut self) -> Result<&Particles, StepError>;
+    /// The flow drive's integral term, where the plan has a drive.
+    fn drive_integral(&self) -> Option<f64>;
+    /// What a checkpoint holds of the backend.
+    fn solver_state(&mut self) -> Result<SolverState, StepError> {
+        Ok(SolverState {
+            particles: self.particles()?.clone(),
+            time: self.time(),
+            steps: self.steps(),
+            drive_integral: self.drive_integral(),
+        })
+    }
 }
 
 impl Backend for CpuSolver {
@@ -60,6 +74,9 @@ impl Backend for CpuSolver {
     }
     fn particles(&mut self) -> Result<&Particles, StepError> {
         Ok(&self.particles)
+    }
+    fn drive_integral(&self) -> Option<f64> {
+        CpuSolver::drive_integral(self)
     }
 }
 
@@ -98,6 +115,9 @@ impl Backend for crate::gpu::solver::GpuSolver {
             message: e.to_string(),
         })
     }
+    fn drive_integral(&self) -> Option<f64> {
+        crate::gpu::solver::GpuSolver::drive_integral(self)
+    }
 }
 
 /// Which backend a run asks for.
@@ -111,12 +131,14 @@ pub enum BackendChoice {
     Auto,
 }
 
-/// The backend for a scene: `adapter` (a name fragment) picks a GPU adapter whatever the
-/// choice. With `auto` and no hardware GPU the CPU runs, and `note` hears why.
+/// The backend for a scene, from its initial state or from `start` (a checkpoint's):
+/// `adapter` (a name fragment) picks a GPU adapter whatever the choice. With `auto` and no
+/// hardware GPU the CPU runs, and `note` hears why.
 pub fn make_backend(
     scene: Scene,
     choice: BackendChoice,
     adapter: Option<&str>,
+    start: Option<SolverState>,
     note: &dyn Fn(&str),
 ) -> Result<Box<dyn Backend>, crate::gpu::GpuError> {
     use crate::gpu::{AdapterChoice, solver::GpuSolver};
@@ -125,25 +147,38 @@ pub fn make_backend(
         (None, BackendChoice::Auto) => AdapterChoice::Hardware,
         (None, _) => AdapterChoice::Best,
     };
+    let cpu = |scene: Scene, start: Option<SolverState>| -> Box<dyn Backend> {
+        match start {
+            Some(s) => Box::new(CpuSolver::resume(scene, s)),
+            None => Box::new(CpuSolver::new(scene)),
+        }
+    };
+    let gpu = |scene: Scene, start: Option<SolverState>| match start {
+        Some(s) => GpuSolver::resume(scene, s, &pick),
+        None => GpuSolver::new(scene, &pick),
+    };
     Ok(match choice {
-        BackendChoice::Cpu if adapter.is_none() => Box::new(CpuSolver::new(scene)),
-        BackendChoice::Auto => match GpuSolver::new(scene.clone(), &pick) {
-            Ok(gpu) => Box::new(gpu),
+        BackendChoice::Cpu if adapter.is_none() => cpu(scene, start),
+        BackendChoice::Auto => match gpu(scene.clone(), start.clone()) {
+            Ok(g) => Box::new(g),
             Err(e) => {
                 note(&format!("auto: {e}; running on the CPU"));
-                Box::new(CpuSolver::new(scene))
+                cpu(scene, start)
             }
         },
-        _ => Box::new(GpuSolver::new(scene, &pick)?),
+        _ => Box::new(gpu(scene, start)?),
     })
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     pub out_dir: PathBuf,
     pub max_steps: Option<u64>,
     /// Show a progress bar (on a terminal) or progress lines (otherwise).
     pub progress: bool,
+    /// The driver's state from a checkpoint, for a resumed run (the backend starts from
+    /// the checkpoint's solver state).
+    pub resume: Option<RunState>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -154,69 +189,156 @@ pub enum RunError {
     Io(#[from] std::io::Error),
 }
 
-/// Runs to the end and writes every output; the summary is returned and written.
+/// What the driver carries from step to step, all of it in a checkpoint, so that a resumed
+/// run writes the outputs and summary the uninterrupted run would.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct RunState {
+    pub iterations_total: u64,
+    /// PCG iterations and steps since the last history row.
+    pub window_iterations: (u64, u64),
+    pub next_output: f64,
+    pub next_check: f64,
+    pub next_history: f64,
+    pub next_checkpoint: f64,
+    pub last_energy: Option<f64>,
+    /// history.csv's rows.
+    pub history: Vec<Vec<f64>>,
+    /// diagnostics.csv's rows.
+    pub diagnostics_rows: Vec<Vec<f64>>,
+    /// The ParaView frames written: (time, file name).
+    pub frames: Vec<(f64, String)>,
+    pub exact_samples: Vec<ExactErrors>,
+    pub exact_profiles: Vec<Vec<f64>>,
+    /// Exact-solution sample times passed.
+    pub samples_taken: usize,
+    pub crossings_reported: u64,
+    pub next_crossing_report: f64,
+    pub ppe_iterations_max: u32,
+    pub ppe_final_residual: f64,
+    pub ppe_unconverged_steps: u64,
+    pub wall_crossings: u64,
+    pub steady_change: Option<f64>,
+    pub diagnostics: RunDiagnostics,
+    /// Wall time of the earlier legs of a resumed run, s.
+    pub wall_time_s: f64,
+}
+
+impl RunState {
+    fn start(scene: &Scene) -> RunState {
+        RunState {
+            next_output: scene.output_interval,
+            next_check: scene.time.steady_window,
+            next_history: history_every(scene),
+            next_checkpoint: scene.checkpoint_interval,
+            ..Default::default()
+        }
+    }
+}
+
+/// One history row per steady-state window (or output interval when no steady criterion
+/// is set).
+fn history_every(scene: &Scene) -> f64 {
+    if scene.time.steady_tolerance.is_some() {
+        scene.time.steady_window
+    } else {
+        scene.output_interval
+    }
+}
+
+/// Diagnoses the backend's state and appends a diagnostics.csv row (output steps and the
+/// end).
+fn diagnose(
+    backend: &mut dyn Backend,
+    st: &mut RunState,
+    out: &std::path::Path,
+) -> Result<(), RunError> {
+    let (t, steps) = (backend.time(), backend.steps());
+    let scene = backend.scene().clone();
+    let Some(d) = StateDiagnostics::of(&scene, backend.particles()?) else {
+        return Ok(());
+    };
+    st.diagnostics.add(&d);
+    let mut row = vec![t, steps as f64];
+    row.extend(d.row());
+    row.extend([
+        st.wall_crossings as f64,
+        st.ppe_final_residual,
+        st.ppe_unconverged_steps as f64,
+    ]);
+    st.diagnostics_rows.push(row);
+    let mut columns = vec!["time_s", "steps"];
+    columns.extend(RunDiagnostics::COLUMNS);
+    columns.extend([
+        "wall_crossings",
+        "pcg_final_residual",
+        "ppe_unconverged_steps",
+    ]);
+    csv::write_table(
+        &out.join("diagnostics.csv"),
+        &format!(
+            "{}: the state's health on output steps (divergence error |div v| h / U, lengths over dx)",
+            scene.name
+        ),
+        &columns,
+        &st.diagnostics_rows,
+    )?;
+    Ok(())
+}
+
+/// Runs to the end and writes every output; the summary is returned and written. A
+/// failed step stops the run with the last good state written as the last frame and
+/// checkpoint, summary.json saying why, and the error returned.
 pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunError> {
     let scene = backend.scene().clone();
     let plan = crate::plan::Plan::for_scene(&scene);
     let out = &opts.out_dir;
     std::fs::create_dir_all(out)?;
     let started = Instant::now();
-    let mut frames: Vec<(f64, String)> = Vec::new();
-    let write_frame =
-        |p: &Particles, t: f64, frames: &mut Vec<(f64, String)>| -> std::io::Result<()> {
-            if !scene.vtk {
-                return Ok(());
-            }
-            let name = format!("frame_{:05}.vtp", frames.len());
-            vtk::write_vtp(&out.join(&name), p, t)?;
-            frames.push((t, name));
-            vtk::write_pvd(&out.join(format!("{}.pvd", scene.name)), frames)
-        };
-    write_frame(backend.particles()?, 0.0, &mut frames)?;
-
-    let bar = progress_bar(opts.progress);
-    let mut summary = Summary {
-        case: scene.name.clone(),
-        backend: backend.name(),
-        adapter: backend.adapter(),
-        reynolds: scene.reynolds(),
-        spacing_m: scene.dx,
-        plan: plan
-            .stages
-            .iter()
-            .map(|s| s.stage.name().to_string())
-            .collect(),
-        ..Default::default()
+    let resumed = opts.resume.is_some();
+    let mut st = opts
+        .resume
+        .clone()
+        .unwrap_or_else(|| RunState::start(&scene));
+    let write_frame = |p: &Particles, t: f64, st: &mut RunState| -> std::io::Result<()> {
+        if !scene.vtk {
+            return Ok(());
+        }
+        let name = format!("frame_{:05}.vtp", st.frames.len());
+        vtk::write_vtp(&out.join(&name), p, t)?;
+        st.frames.push((t, name));
+        vtk::write_pvd(&out.join(format!("{}.pvd", scene.name)), &st.frames)
     };
-    let mut iterations_total = 0u64;
-    let mut next_output = scene.output_interval;
-    let mut next_check = scene.time.steady_window;
-    let mut last_energy: Option<f64> = None;
-    // One row per steady-state window (or output interval when no steady criterion is set):
-    // time, steps, kinetic energy, max |v| / U, PCG iterations over the window.
-    let mut history: Vec<Vec<f64>> = Vec::new();
-    let history_every = if scene.time.steady_tolerance.is_some() {
-        scene.time.steady_window
-    } else {
-        scene.output_interval
-    };
-    let mut next_history = history_every;
-    let mut window_iterations = (0u64, 0u64);
-    let mut status = "completed";
-    let mut failure = None;
-    let mut last_line = Instant::now();
-    let mut crossings_reported = 0u64;
-    let mut next_crossing_report = 0.0;
     let exact_solution = match scene.reference {
         Some(Reference::Exact(e)) => Some(e),
         _ => None,
     };
-    let mut exact_samples: Vec<ExactErrors> = Vec::new();
-    let mut exact_profiles: Vec<Vec<f64>> = Vec::new();
-    let mut sample_times = scene.sample_times.iter().copied().peekable();
-    if let Some(e) = &exact_solution {
-        exact_samples.push(exact::compare(backend.particles()?, e, 0.0));
+    if !resumed {
+        write_frame(backend.particles()?, 0.0, &mut st)?;
+        diagnose(backend, &mut st, out)?;
+        if let Some(e) = &exact_solution {
+            st.exact_samples
+                .push(exact::compare(backend.particles()?, e, 0.0));
+        }
     }
+    let checkpoint = |backend: &mut dyn Backend, st: &RunState| -> Result<(), RunError> {
+        let state = backend.solver_state()?;
+        let mut st = st.clone();
+        st.wall_time_s += started.elapsed().as_secs_f64();
+        checkpoint::write(out, &scene.case, &scene.name, &backend.name(), &state, &st)?;
+        Ok(())
+    };
+
+    let bar = progress_bar(opts.progress);
+    let history_every = history_every(&scene);
+    let mut status = "completed";
+    let mut failure = None;
+    let mut last_line = Instant::now();
+    let mut sample_times = scene
+        .sample_times
+        .iter()
+        .copied()
+        .skip(st.samples_taken)
+        .peekable();
     let end = scene.time.end * (1.0 - 1e-12);
     while backend.time() < end {
         if opts.max_steps.is_some_and(|m| backend.steps() >= m) {
@@ -226,31 +348,37 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         let report = match backend.step() {
             Ok(r) => r,
             Err(e) => {
+                st.diagnostics.nan_detected = matches!(e, StepError::NonFinite { .. });
+                st.diagnostics.blow_up_detected = matches!(e, StepError::BlowUp { .. });
                 failure = Some(e);
                 break;
             }
         };
-        iterations_total += report.pcg.iterations as u64;
-        window_iterations.0 += report.pcg.iterations as u64;
-        window_iterations.1 += 1;
-        summary.ppe_iterations_max = summary.ppe_iterations_max.max(report.pcg.iterations);
-        summary.ppe_final_residual = report.pcg.relative_residual;
+        st.iterations_total += report.pcg.iterations as u64;
+        st.window_iterations.0 += report.pcg.iterations as u64;
+        st.window_iterations.1 += 1;
+        st.ppe_iterations_max = st.ppe_iterations_max.max(report.pcg.iterations);
+        st.ppe_final_residual = report.pcg.relative_residual;
+        st.diagnostics.pcg_residual_max = st
+            .diagnostics
+            .pcg_residual_max
+            .max(report.pcg.relative_residual);
         if !report.pcg.converged {
-            summary.ppe_unconverged_steps += 1;
+            st.ppe_unconverged_steps += 1;
         }
-        summary.wall_crossings += report.wall_crossings as u64;
+        st.wall_crossings += report.wall_crossings as u64;
         // The first crossing is reported at once, later ones once per output interval.
         if report.wall_crossings > 0
-            && (crossings_reported == 0 || backend.time() >= next_crossing_report)
+            && (st.crossings_reported == 0 || backend.time() >= st.next_crossing_report)
         {
-            let since = summary.wall_crossings - crossings_reported;
-            crossings_reported = summary.wall_crossings;
-            next_crossing_report = backend.time() + scene.output_interval;
+            let since = st.wall_crossings - st.crossings_reported;
+            st.crossings_reported = st.wall_crossings;
+            st.next_crossing_report = backend.time() + scene.output_interval;
             bar.suspend(|| {
                 eprintln!(
                     "warning: step {}: the wall-crossing guard put back {since} particle(s) ({} in all so far)",
                     backend.steps(),
-                    summary.wall_crossings
+                    st.wall_crossings
                 )
             });
         }
@@ -258,30 +386,32 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         if let Some(e) = &exact_solution
             && sample_times.next_if(|s| t >= s * (1.0 - 1e-9)).is_some()
         {
+            st.samples_taken += 1;
             let p = backend.particles()?;
-            exact_samples.push(exact::compare(p, e, t));
-            exact_profiles.extend(profile_rows(p, e, t));
+            st.exact_samples.push(exact::compare(p, e, t));
+            st.exact_profiles.extend(profile_rows(p, e, t));
         }
-        if t >= next_output * (1.0 - 1e-9) && t < end {
-            write_frame(backend.particles()?, t, &mut frames)?;
-            next_output += scene.output_interval;
+        if t >= st.next_output * (1.0 - 1e-9) && t < end {
+            write_frame(backend.particles()?, t, &mut st)?;
+            diagnose(backend, &mut st, out)?;
+            st.next_output += scene.output_interval;
         }
-        if t >= next_history * (1.0 - 1e-9) {
-            next_history += history_every;
+        if t >= st.next_history * (1.0 - 1e-9) {
+            st.next_history += history_every;
             let steps = backend.steps() as f64;
             let p = backend.particles()?;
             let vmax = p.velocity[..p.n_fluid]
                 .iter()
                 .map(|v| v.length())
                 .fold(0.0, f64::max);
-            history.push(vec![
+            st.history.push(vec![
                 t,
                 steps,
                 p.kinetic_energy(),
                 vmax / scene.speed_scale,
-                window_iterations.0 as f64 / window_iterations.1.max(1) as f64,
+                st.window_iterations.0 as f64 / st.window_iterations.1.max(1) as f64,
             ]);
-            window_iterations = (0, 0);
+            st.window_iterations = (0, 0);
             csv::write_table(
                 &out.join("history.csv"),
                 &format!(
@@ -295,23 +425,29 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
                     "max_speed_over_u",
                     "pcg_iterations_mean",
                 ],
-                &history,
+                &st.history,
             )?;
         }
+        let mut steady = false;
         if let Some(tol) = scene.time.steady_tolerance
-            && t >= next_check * (1.0 - 1e-9)
+            && t >= st.next_check * (1.0 - 1e-9)
         {
-            next_check += scene.time.steady_window;
+            st.next_check += scene.time.steady_window;
             let e = backend.particles()?.kinetic_energy();
-            if let Some(prev) = last_energy {
+            if let Some(prev) = st.last_energy {
                 let change = (e - prev).abs() / e.max(f64::MIN_POSITIVE);
-                summary.steady_change = Some(change);
-                if change < tol {
-                    status = "steady";
-                    break;
-                }
+                st.steady_change = Some(change);
+                steady = change < tol;
             }
-            last_energy = Some(e);
+            st.last_energy = Some(e);
+        }
+        if steady {
+            status = "steady";
+            break;
+        }
+        if t >= st.next_checkpoint * (1.0 - 1e-9) && t < end {
+            st.next_checkpoint += scene.checkpoint_interval;
+            checkpoint(backend, &st)?;
         }
         let fraction = (t / scene.time.end).min(1.0);
         bar.set_position((fraction * 1000.0) as u64);
@@ -337,19 +473,38 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     }
     bar.finish_and_clear();
 
-    let wall_time = started.elapsed().as_secs_f64();
+    // After a failure the backend holds the last good state (the failed step is undone).
     let steps = backend.steps();
     let t = backend.time();
     let p = backend.particles()?.clone();
-    if frames.last().is_none_or(|f| f.0 < t) {
-        write_frame(&p, t, &mut frames)?;
+    if st.frames.last().is_none_or(|f| f.0 < t) {
+        write_frame(&p, t, &mut st)?;
     }
+    if st.diagnostics_rows.last().is_none_or(|r| r[0] < t) {
+        diagnose(backend, &mut st, out)?;
+    }
+    checkpoint(backend, &st)?;
+    let wall_time = st.wall_time_s + started.elapsed().as_secs_f64();
+    let mut summary = Summary {
+        case: scene.name.clone(),
+        backend: backend.name(),
+        adapter: backend.adapter(),
+        reynolds: scene.reynolds(),
+        spacing_m: scene.dx,
+        plan: plan
+            .stages
+            .iter()
+            .map(|s| s.stage.name().to_string())
+            .collect(),
+        ..Default::default()
+    };
     summary.status = if failure.is_some() {
         "failed".into()
     } else {
         status.into()
     };
     summary.error = failure.as_ref().map(|e| e.to_string());
+    summary.resumed = resumed;
     summary.particles = p.len();
     summary.fluid_particles = p.n_fluid;
     summary.wall_particles = p.n_wall();
@@ -362,14 +517,26 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         0.0
     };
     summary.ppe_iterations_mean = if steps > 0 {
-        iterations_total as f64 / steps as f64
+        st.iterations_total as f64 / steps as f64
     } else {
         0.0
     };
+    summary.ppe_iterations_max = st.ppe_iterations_max;
+    summary.ppe_final_residual = st.ppe_final_residual;
+    summary.ppe_unconverged_steps = st.ppe_unconverged_steps;
+    summary.wall_crossings = st.wall_crossings;
+    summary.steady_change = st.steady_change;
     summary.kinetic_energy_j_per_m = p.kinetic_energy();
     summary.stage_times_ms = backend.stage_times_ms().into_iter().collect();
     let force = backend.body_force();
     summary.body_force = [force.x, force.y];
+    let mut diagnostics = st.diagnostics.clone();
+    diagnostics.wall_crossings = st.wall_crossings;
+    diagnostics.pcg_iterations_mean = summary.ppe_iterations_mean;
+    diagnostics.pcg_iterations_max = st.ppe_iterations_max;
+    diagnostics.pcg_final_residual = st.ppe_final_residual;
+    diagnostics.ppe_unconverged_steps = st.ppe_unconverged_steps;
+    summary.diagnostics = diagnostics;
 
     // A failed run's state is not a result: its profiles are not compared or written.
     if let (Some(Reference::Ghia1982 { reynolds }), None) = (scene.reference, &failure) {
@@ -392,8 +559,8 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             out,
             &scene,
             e,
-            &exact_samples,
-            &exact_profiles,
+            &st.exact_samples,
+            &st.exact_profiles,
         )?);
     }
     summary.write(&out.join("summary.json"))?;

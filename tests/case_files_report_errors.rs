@@ -187,6 +187,16 @@ fn references_and_drives_that_do_not_fit_the_scene() {
             "sph.laplacian_softening",
             "(0, 0.5]",
         ),
+        (
+            "solver.blow_up_factor=0.5",
+            "solver.blow_up_factor",
+            "above 1",
+        ),
+        (
+            "output.checkpoint_interval=-1",
+            "output.checkpoint_interval",
+            "positive",
+        ),
     ];
     for (set, key, words) in cases {
         let e = refuse(&base(), &[set]);

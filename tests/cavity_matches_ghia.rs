@@ -17,6 +17,7 @@ fn options(name: &str, max_steps: Option<u64>) -> RunOptions {
         out_dir: common::scratch(name),
         max_steps,
         progress: false,
+        ..Default::default()
     }
 }
 

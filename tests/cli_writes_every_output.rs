@@ -1,6 +1,6 @@
-//! `tangent run` writes ParaView files, both centre lines as CSV, the PNG plot and a
-//! summary.json with every documented key; `tangent plan` prints the stages; a bad case
-//! exits non-zero with the file and key in the message.
+//! `tangent run` writes ParaView files, both centre lines as CSV, the PNG plot,
+//! diagnostics.csv, a checkpoint and a summary.json with every documented key; `tangent
+//! plan` prints the stages; a bad case exits non-zero with the file and key in the message.
 
 mod common;
 
@@ -44,6 +44,8 @@ fn run_writes_the_outputs() {
         "u_centerline_ghia.csv",
         "v_centerline_ghia.csv",
         "centerlines.png",
+        "diagnostics.csv",
+        "checkpoint.bin",
         "summary.json",
     ] {
         let meta = std::fs::metadata(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
@@ -75,6 +77,26 @@ fn run_writes_the_outputs() {
     ] {
         assert!(!s[key].is_null(), "summary.json lacks {key}");
     }
+    for key in [
+        "max_speed_over_u",
+        "kinetic_energy",
+        "max_divergence_error",
+        "rms_divergence_error",
+        "density_error",
+        "min_neighbours",
+        "min_shepard",
+        "wall_crossings",
+        "pcg_iterations_mean",
+        "pcg_final_residual",
+        "ppe_unconverged_steps",
+        "nan_detected",
+    ] {
+        assert!(
+            !s["diagnostics"][key].is_null(),
+            "summary.json lacks diagnostics.{key}"
+        );
+    }
+    assert_eq!(s["diagnostics"]["nan_detected"], false);
     assert_eq!(s["steps"], 5);
     assert_eq!(s["status"], "max-steps");
     assert_eq!(s["particles"], 961);

@@ -22,6 +22,7 @@ fn errors(backend: &mut dyn Backend, out: &Path) -> serde_json::Value {
         out_dir: out.to_path_buf(),
         max_steps: None,
         progress: false,
+        ..Default::default()
     };
     let s = run(backend, &opts).expect("the run completes");
     assert_eq!(s.status, "completed");

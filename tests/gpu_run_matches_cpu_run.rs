@@ -68,6 +68,7 @@ fn gpu_and_cpu_runs_agree() {
         out_dir: common::scratch(name),
         max_steps: Some(300),
         progress: false,
+        ..Default::default()
     };
     let mut cpu = CpuSolver::new(scene.clone());
     let cpu_summary = run(&mut cpu, &opts("run-cpu")).unwrap();

@@ -5,6 +5,7 @@ use crate::cpu::ghosts::{GhostLists, mbt_ghosts};
 use crate::cpu::neighbours::{NeighbourLists, NeighbourOverflow};
 use crate::cpu::ppe::{self, PcgReport};
 use crate::cpu::stages::{self, Neighbourhood};
+use crate::output::checkpoint::SolverState;
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
@@ -32,6 +33,16 @@ pub enum StepError {
         step: u64,
         particle: usize,
         stage: &'static str,
+    },
+    #[error(
+        "step {step}: blow-up: particle {particle} moves at {speed:.3e} m/s after the {stage} stage, beyond the guard's {limit:.3e} m/s (solver.blow_up_factor times scales.speed)"
+    )]
+    BlowUp {
+        step: u64,
+        particle: usize,
+        stage: &'static str,
+        speed: f64,
+        limit: f64,
     },
     #[error("step {step}: GPU: {message}")]
     Gpu { step: u64, message: String },
@@ -72,6 +83,21 @@ impl CpuSolver {
             drive: scene_drive,
             force: scene_force,
         }
+    }
+
+    /// Goes on from a checkpoint's state: the same steps follow as in the run that wrote it.
+    pub fn resume(scene: Scene, state: SolverState) -> CpuSolver {
+        let mut s = Self::from_state(scene, state.particles, state.time);
+        s.steps = state.steps;
+        if let (Some(d), Some(i)) = (s.drive.as_mut(), state.drive_integral) {
+            d.integral = i;
+        }
+        s
+    }
+
+    /// The flow drive's integral term, where the plan has a drive.
+    pub fn drive_integral(&self) -> Option<f64> {
+        self.drive.map(|d| d.integral)
     }
 
     fn max_speed(&self) -> f64 {
@@ -130,13 +156,29 @@ impl CpuSolver {
             0.0
         };
         let nb = Neighbourhood::of(self, &nl, &gl);
-        let check = |v: &[DVec2], stage: &'static str| match v.iter().position(|x| !x.is_finite()) {
+        let limit = s.blow_up_speed;
+        let finite = |v: &[DVec2], stage: &'static str| match v.iter().position(|x| !x.is_finite())
+        {
             Some(particle) => Err(StepError::NonFinite {
                 step,
                 particle,
                 stage,
             }),
             None => Ok(()),
+        };
+        // Velocities: finite and below the blow-up guard's speed.
+        let check = |v: &[DVec2], stage: &'static str| {
+            finite(v, stage)?;
+            match v.iter().position(|x| x.length() > limit) {
+                Some(particle) => Err(StepError::BlowUp {
+                    step,
+                    particle,
+                    stage,
+                    speed: v[particle].length(),
+                    limit,
+                }),
+                None => Ok(()),
+            }
         };
 
         let v_star = stages::viscous(&nb, nu, force, dt);
@@ -167,7 +209,7 @@ impl CpuSolver {
             Vec::new()
         };
         let (position, crossings) = stages::advection(&nb, &mut v, &shift, dt);
-        check(&position, "advection")?;
+        finite(&position, "advection")?;
         check(&v, "advection")?;
 
         let p = &mut self.particles;

@@ -8,11 +8,12 @@ use super::passes::{
     Advection, Divergence, MaxSpeed, MbtGhosts, MeanVelocity, NeighbourSearch, Pcg, PcgBuffers,
     PcgLimits, PpeAssemble, Projection, Reorder, Shifting, Viscous,
 };
-use super::state::{GpuState, Scales};
+use super::state::{GpuState, Scales, Snapshot};
 use super::timing::{PROFILE_EVERY, StageClock};
 use crate::cpu::ghosts::mbt_ghosts;
 use crate::cpu::neighbours::NeighbourLists;
 use crate::cpu::{StepError, StepReport};
+use crate::output::checkpoint::SolverState;
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
@@ -69,6 +70,8 @@ pub struct GpuSolver {
     /// The body force of the last step, m/s^2.
     pub force: DVec2,
     status: wgpu::Buffer,
+    /// The state before the current step, restored when the step fails.
+    snapshot: Snapshot,
     host: Particles,
     clock: Option<StageClock>,
     /// Steps between timed steps (1: every step).
@@ -139,6 +142,7 @@ impl GpuSolver {
         let advection = Advection::new(&ctx, kind, &state);
         let speed_new = MaxSpeed::new(&ctx, &state.velocity, state.n_total)?;
         let status = buffers::storage(&ctx, "status", &[0u32; 8], wgpu::BufferUsages::empty())?;
+        let snapshot = Snapshot::new(&ctx, &state);
         let drive = match scene.drive.filter(|_| plan.has(Stage::FlowDrive)) {
             Some(d) => Some((d, MeanVelocity::new(&ctx, &state)?)),
             None => None,
@@ -171,6 +175,7 @@ impl GpuSolver {
             mean_velocity,
             force,
             status,
+            snapshot,
             host,
             clock,
             profile_every: PROFILE_EVERY,
@@ -228,6 +233,7 @@ impl GpuSolver {
             }
         };
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        self.snapshot.save(&mut encoder, st);
         mark(&mut encoder, 0);
         // The sort of the step before is current until this step's search replaces it.
         if step > 1 && self.reorder_every > 0 && (step - 1).is_multiple_of(self.reorder_every) {
@@ -315,29 +321,53 @@ impl GpuSolver {
             c.collect(&self.ctx).map_err(|e| gpu_error(step, e))?;
         }
         let max_speed = f32::from_bits(status[0]) as f64 * self.scales.speed;
-        if status[2] > 0 {
-            return Err(StepError::Gpu {
+        let failure = if status[2] > 0 {
+            Some(StepError::Gpu {
                 step,
                 message: format!(
                     "neighbour search: a particle has {} neighbours, more than the capacity {} (particles are clustering)",
                     status[2], st.capacity
                 ),
-            });
-        }
-        if status[3] > 0 {
-            return Err(StepError::Gpu {
+            })
+        } else if status[3] > 0 {
+            Some(StepError::Gpu {
                 step,
                 message: format!(
                     "MBT ghosts: {} needed, more than the ghost buffer holds",
                     status[3]
                 ),
-            });
-        }
-        if !max_speed.is_finite() {
-            return Err(StepError::Gpu {
+            })
+        } else if max_speed.is_nan() || max_speed >= f32::MAX as f64 * 0.5 * self.scales.speed {
+            Some(self.locate(
                 step,
-                message: "non-finite velocity after the advection stage".into(),
-            });
+                |v| !v.is_finite(),
+                |particle, _| StepError::NonFinite {
+                    step,
+                    particle,
+                    stage: "advection",
+                },
+            )?)
+        } else if max_speed > s.blow_up_speed {
+            let limit = s.blow_up_speed;
+            Some(self.locate(
+                step,
+                |v| v.length() > limit,
+                |particle, speed| StepError::BlowUp {
+                    step,
+                    particle,
+                    stage: "advection",
+                    speed,
+                    limit,
+                },
+            )?)
+        } else {
+            None
+        };
+        if let Some(e) = failure {
+            let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+            self.snapshot.restore(&mut encoder, &self.state);
+            self.ctx.queue.submit([encoder.finish()]);
+            return Err(e);
         }
         self.max_speed = max_speed;
         let crossings = status[1] - self.crossings_seen;
@@ -349,6 +379,38 @@ impl GpuSolver {
             pcg,
             wall_crossings: crossings as usize,
         })
+    }
+
+    /// Goes on from a checkpoint's state (f32 on the device: not bit for bit).
+    pub fn resume(
+        scene: Scene,
+        state: SolverState,
+        choice: &AdapterChoice,
+    ) -> Result<GpuSolver, GpuError> {
+        let mut s = Self::from_state(scene, state.particles, state.time, choice)?;
+        s.steps = state.steps;
+        if let (Some((d, _)), Some(i)) = (s.drive.as_mut(), state.drive_integral) {
+            d.integral = i;
+        }
+        Ok(s)
+    }
+
+    /// The flow drive's integral term, where the plan has a drive.
+    pub fn drive_integral(&self) -> Option<f64> {
+        self.drive.as_ref().map(|(d, _)| d.integral)
+    }
+
+    /// The error of a failed step, naming the first particle (host index) whose velocity
+    /// fails `bad`; the velocities are downloaded to find it.
+    fn locate(
+        &mut self,
+        step: u64,
+        bad: impl Fn(DVec2) -> bool,
+        error: impl Fn(usize, f64) -> StepError,
+    ) -> Result<StepError, StepError> {
+        let p = self.download().map_err(|e| gpu_error(step, e))?;
+        let particle = p.velocity.iter().position(|v| bad(*v)).unwrap_or(0);
+        Ok(error(particle, p.velocity[particle].length()))
     }
 
     /// Reorders the fluid by cell every `steps` steps (0: never), in place of

@@ -61,6 +61,19 @@ pub struct GpuState {
     pub id: wgpu::Buffer,
 }
 
+impl GpuState {
+    /// The buffers a step changes.
+    fn stepped(&self) -> [&wgpu::Buffer; 5] {
+        [
+            &self.position,
+            &self.velocity,
+            &self.volume,
+            &self.pressure,
+            &self.id,
+        ]
+    }
+}
+
 /// The ghost buffer holds twice the ghosts of the first state and then some: the GPU
 /// ghost pass reports an overflow rather than dropping any.
 fn with_room(mut ghosts: Vec<GpuGhost>) -> Vec<GpuGhost> {
@@ -216,5 +229,42 @@ impl GpuState {
             .into_iter()
             .map(|v| DVec2::new(v[0] as f64, v[1] as f64) * scales.speed)
             .collect())
+    }
+}
+
+/// The state a step starts from (position, velocity, volume, pressure, id: what the
+/// reorder pass permutes and a step changes), copied on the device at the start of every
+/// step, so that a failed step is undone and the last good state is what a download gets.
+pub struct Snapshot {
+    copies: Vec<wgpu::Buffer>,
+}
+
+impl Snapshot {
+    pub fn new(ctx: &GpuContext, state: &GpuState) -> Snapshot {
+        let copies = state
+            .stepped()
+            .iter()
+            .map(|b| {
+                ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("snapshot"),
+                    size: b.size(),
+                    usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            })
+            .collect();
+        Snapshot { copies }
+    }
+
+    pub fn save(&self, encoder: &mut wgpu::CommandEncoder, state: &GpuState) {
+        for (b, c) in state.stepped().iter().zip(&self.copies) {
+            encoder.copy_buffer_to_buffer(b, 0, c, 0, b.size());
+        }
+    }
+
+    pub fn restore(&self, encoder: &mut wgpu::CommandEncoder, state: &GpuState) {
+        for (b, c) in state.stepped().iter().zip(&self.copies) {
+            encoder.copy_buffer_to_buffer(c, 0, b, 0, b.size());
+        }
     }
 }

@@ -2,6 +2,7 @@
 //! is written to a temporary name and renamed into place, so a killed run never leaves a
 //! half-written file.
 
+pub mod checkpoint;
 pub mod csv;
 pub mod plot;
 pub mod summary;

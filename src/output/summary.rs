@@ -13,6 +13,8 @@ pub struct Summary {
     /// `completed`, `steady`, `max-steps` or `failed`.
     pub status: String,
     pub error: Option<String>,
+    /// The run went on from a checkpoint (`tangent run --resume`).
+    pub resumed: bool,
     /// All particles, fluid and wall.
     pub particles: usize,
     pub fluid_particles: usize,
@@ -41,6 +43,9 @@ pub struct Summary {
     pub drag_coefficient: Option<f64>,
     /// Cylinder: the rest of the analysis (the drag's parts, the momentum balance).
     pub cylinder: Option<serde_json::Value>,
+    /// The run's health: the worst of the output steps' diagnostics and the per-step
+    /// counts ([`crate::diagnostics::RunDiagnostics`]).
+    pub diagnostics: crate::diagnostics::RunDiagnostics,
     /// The body force of the last step, m/s^2 (set by the flow drive where the case has one).
     pub body_force: [f64; 2],
     /// Mean device milliseconds per stage of a timed step (GPU with timestamp queries; one

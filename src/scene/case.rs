@@ -239,6 +239,14 @@ pub struct SolverSection {
     pub tolerance: f64,
     #[serde(default = "default_max_iterations")]
     pub max_iterations: u32,
+    /// The blow-up guard: a run stops once max |v| exceeds this multiple of the reference
+    /// speed `scales.speed`.
+    #[serde(default = "default_blow_up_factor")]
+    pub blow_up_factor: f64,
+}
+
+fn default_blow_up_factor() -> f64 {
+    20.0
 }
 
 impl Default for SolverSection {
@@ -246,6 +254,7 @@ impl Default for SolverSection {
         SolverSection {
             tolerance: default_tolerance(),
             max_iterations: default_max_iterations(),
+            blow_up_factor: default_blow_up_factor(),
         }
     }
 }
@@ -262,6 +271,9 @@ pub struct OutputSection {
     /// Write ParaView files on output steps.
     #[serde(default = "yes")]
     pub vtk: bool,
+    /// Simulated time between checkpoints, s (default: the output interval); the run
+    /// also writes one when it stops.
+    pub checkpoint_interval: Option<f64>,
 }
 
 impl Default for OutputSection {
@@ -269,6 +281,7 @@ impl Default for OutputSection {
         OutputSection {
             interval: None,
             vtk: true,
+            checkpoint_interval: None,
         }
     }
 }

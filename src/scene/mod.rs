@@ -62,7 +62,11 @@ pub struct Scene {
     pub time: TimeSpec,
     pub tolerance: f64,
     pub max_iterations: u32,
+    /// The blow-up guard's speed, m/s: `solver.blow_up_factor` times the reference speed.
+    pub blow_up_speed: f64,
     pub output_interval: f64,
+    /// Simulated time between checkpoints (`tangent run --resume`), s.
+    pub checkpoint_interval: f64,
     pub vtk: bool,
     pub length_scale: f64,
     pub speed_scale: f64,
@@ -510,6 +514,15 @@ impl Scene {
         if case.solver.max_iterations == 0 {
             return Err(err("solver.max_iterations", "expected at least 1".into()));
         }
+        let blow_up_factor = case.solver.blow_up_factor;
+        if !(blow_up_factor.is_finite() && blow_up_factor > 1.0) {
+            return Err(err(
+                "solver.blow_up_factor",
+                format!(
+                    "expected a multiple of the reference speed above 1, found {blow_up_factor}"
+                ),
+            ));
+        }
         let length_scale = match case.scales.length {
             Some(v) => positive("scales.length", v)?,
             None => shorter,
@@ -535,6 +548,10 @@ impl Scene {
         let output_interval = match case.output.interval {
             Some(v) => positive("output.interval", v)?,
             None => end / 20.0,
+        };
+        let checkpoint_interval = match case.output.checkpoint_interval {
+            Some(v) => positive("output.checkpoint_interval", v)?,
+            None => output_interval,
         };
         let nu = viscosity / density;
         let reference = match case.validation.as_ref().map(|v| v.reference) {
@@ -664,7 +681,9 @@ impl Scene {
             },
             tolerance,
             max_iterations: case.solver.max_iterations,
+            blow_up_speed: blow_up_factor * speed_scale,
             output_interval,
+            checkpoint_interval,
             vtk: case.output.vtk,
             length_scale,
             speed_scale,

@@ -152,7 +152,7 @@ impl ExactSolution {
 }
 
 /// The errors of one state against the solution, relative to its largest speed.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct ExactErrors {
     pub time_s: f64,
     /// max over fluid particles of |v - v_exact| / max |v_exact|.

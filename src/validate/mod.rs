@@ -65,6 +65,7 @@ pub fn run_or_reuse(
         out_dir: dir.to_path_buf(),
         max_steps: None,
         progress,
+        ..Default::default()
     };
     let s = crate::run::run(b.as_mut(), &opts).map_err(|e| {
         SweepError::Run(format!("{name}: {e} (outputs so far in {})", dir.display()))
