@@ -4,7 +4,10 @@
 // the support; the n_ij images of one mother share its mass. `count_ghosts` writes the
 // count per particle, a prefix scan turns the counts into starts, `fill_ghosts` writes
 // them compacted; more than the buffer holds raises `overflow`. The support test keeps a
-// margin suited to f32. CPU twin: cpu::ghosts::mbt_ghosts.
+// margin suited to f32. With SINGLE_TANGENT (the rival treatment of Morris et al. 1997)
+// only the wall particle nearest i is mirrored about. CPU twin: cpu::ghosts::ghosts.
+
+override SINGLE_TANGENT: bool = false;
 
 @group(0) @binding(0) var<uniform> params: StepParams;
 @group(0) @binding(1) var<storage, read> position: array<vec2<f32>>;
@@ -25,6 +28,23 @@ fn visit(i: u32, write: bool, first: u32) -> u32 {
     let count = neighbours[row];
     let pi = position[i];
     var n = 0u;
+    // The single tangent: the nearest wall particle, ties to the lower index (GhostRule).
+    var only = 0xffffffffu;
+    if SINGLE_TANGENT {
+        var best = 3.4e38;
+        for (var kb = 1u; kb <= count; kb++) {
+            let b = neighbours[row + kb];
+            if b < params.n_fluid {
+                continue;
+            }
+            let db = min_image(position[b] - pi, params);
+            let d2 = dot(db, db);
+            if d2 < best || (d2 == best && b < only) {
+                best = d2;
+                only = b;
+            }
+        }
+    }
     for (var kj = 0u; kj <= count; kj++) {
         // kj = 0 is the particle itself: its own mirror images are ghosts too.
         var j = i;
@@ -43,7 +63,7 @@ fn visit(i: u32, write: bool, first: u32) -> u32 {
         for (var round = 0u; round < rounds; round++) {
             for (var kb = 1u; kb <= count; kb++) {
                 let b = neighbours[row + kb];
-                if b < params.n_fluid {
+                if b < params.n_fluid || (SINGLE_TANGENT && b != only) {
                     continue;
                 }
                 let db = min_image(position[b] - pi, params);

@@ -5,11 +5,11 @@
 //! downloads it on output steps), with the neighbour lists and MBT ghosts of the CPU
 //! reference, so that both backends are judged by the same numbers.
 
-use crate::cpu::ghosts::{GhostLists, mbt_ghosts};
+use crate::cpu::ghosts::{GhostLists, ghosts};
 use crate::cpu::neighbours::NeighbourLists;
 use crate::cpu::stages::{self, Neighbourhood};
 use crate::particles::Particles;
-use crate::plan::{Plan, Stage};
+use crate::plan::Plan;
 use crate::scene::Scene;
 use crate::sph::operators;
 use serde::{Deserialize, Serialize};
@@ -46,10 +46,11 @@ impl StateDiagnostics {
         let support = scene.kernel.support();
         let capacity = 2 * NeighbourLists::capacity_for(support / scene.dx);
         let nl = NeighbourLists::build(&scene.domain, support, &p.position, capacity).ok()?;
-        let gl = if Plan::for_scene(scene).has(Stage::MbtGhosts) {
-            mbt_ghosts(p, &nl, &scene.domain, support)
-        } else {
-            GhostLists::empty(p.n_fluid)
+        let gl = match scene.wall_treatment.ghost_rule() {
+            Some(rule) if Plan::for_scene(scene).has_ghosts() => {
+                ghosts(p, &nl, &scene.domain, support, rule)
+            }
+            _ => GhostLists::empty(p.n_fluid),
         };
         let nb = Neighbourhood {
             particles: p,

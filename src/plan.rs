@@ -14,6 +14,12 @@ pub enum Stage {
     WallTangents,
     /// MBT ghosts of every fluid particle near a wall.
     MbtGhosts,
+    /// Single-tangent ghosts (Morris et al. 1997), the rival `single-tangent` treatment.
+    SingleTangentGhosts,
+    /// Lennard-Jones wall repulsion in the predictor (seed Eq. 16).
+    LennardJonesForce,
+    /// Monaghan's boundary force in the predictor (seed Eqs. 17-19).
+    MonaghanForce,
     /// Viscous term nu lap v in the predictor.
     Viscous,
     /// Body force in the predictor.
@@ -28,6 +34,9 @@ pub enum Stage {
     Shifting,
     /// r += dt v, with the wall-crossing guard.
     Advection,
+    /// The `specular` treatment: the advection's reflection of particles that cross a
+    /// wall tangent, as the wall treatment rather than a guard.
+    SpecularReflection,
     /// Periodic wrap of positions.
     PeriodicWrap,
     /// Adaptive dt from the CFL, viscous and force limits.
@@ -40,6 +49,9 @@ impl Stage {
             Stage::Neighbours => "neighbours",
             Stage::WallTangents => "wall-tangents",
             Stage::MbtGhosts => "mbt-ghosts",
+            Stage::SingleTangentGhosts => "single-tangent-ghosts",
+            Stage::LennardJonesForce => "lennard-jones-force",
+            Stage::MonaghanForce => "monaghan-force",
             Stage::Viscous => "viscous",
             Stage::BodyForce => "body-force",
             Stage::FlowDrive => "flow-drive",
@@ -47,6 +59,7 @@ impl Stage {
             Stage::Projection => "projection",
             Stage::Shifting => "shifting",
             Stage::Advection => "advection",
+            Stage::SpecularReflection => "specular-reflection",
             Stage::PeriodicWrap => "periodic-wrap",
             Stage::TimeStep => "time-step",
         }
@@ -90,12 +103,19 @@ impl Plan {
             Cadence::Once,
             format!("{} walls, all static in shape", scene.walls.len()),
         );
-        if scene.wall_treatment == WallTreatment::Mbt && !scene.walls.is_empty() {
-            add(
+        let walls = !scene.walls.is_empty();
+        match scene.wall_treatment {
+            WallTreatment::Mbt if walls => add(
                 Stage::MbtGhosts,
                 Cadence::EveryStep,
                 "walls treated by MBT".into(),
-            );
+            ),
+            WallTreatment::SingleTangent if walls => add(
+                Stage::SingleTangentGhosts,
+                Cadence::EveryStep,
+                "sph.wall_treatment = single-tangent".into(),
+            ),
+            _ => {}
         }
         if scene.viscosity > 0.0 {
             add(
@@ -124,6 +144,21 @@ impl Plan {
                 },
             );
         }
+        if walls {
+            match scene.wall_treatment {
+                WallTreatment::LennardJones => add(
+                    Stage::LennardJonesForce,
+                    Cadence::EveryStep,
+                    "sph.wall_treatment = lennard-jones".into(),
+                ),
+                WallTreatment::Monaghan => add(
+                    Stage::MonaghanForce,
+                    Cadence::EveryStep,
+                    "sph.wall_treatment = monaghan".into(),
+                ),
+                _ => {}
+            }
+        }
         add(
             Stage::PressureSolve,
             Cadence::EveryStep,
@@ -146,6 +181,13 @@ impl Plan {
             Cadence::EveryStep,
             "always (with the wall-crossing guard)".into(),
         );
+        if walls && scene.wall_treatment == WallTreatment::Specular {
+            add(
+                Stage::SpecularReflection,
+                Cadence::EveryStep,
+                "sph.wall_treatment = specular (the guard's reflection is the treatment)".into(),
+            );
+        }
         if scene.domain.periodic.iter().any(|p| *p) {
             let axes: Vec<&str> = ["x", "y"]
                 .iter()
@@ -167,6 +209,16 @@ impl Plan {
 
     pub fn has(&self, stage: Stage) -> bool {
         self.stages.iter().any(|s| s.stage == stage)
+    }
+
+    /// Ghosts of either rule.
+    pub fn has_ghosts(&self) -> bool {
+        self.has(Stage::MbtGhosts) || self.has(Stage::SingleTangentGhosts)
+    }
+
+    /// A rival treatment's wall repulsion.
+    pub fn has_wall_force(&self) -> bool {
+        self.has(Stage::LennardJonesForce) || self.has(Stage::MonaghanForce)
     }
 }
 

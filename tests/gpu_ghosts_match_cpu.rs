@@ -11,6 +11,7 @@ use tangent::cpu::neighbours::NeighbourLists;
 use tangent::gpu::buffers::{self, GpuGhost};
 use tangent::gpu::passes::MbtGhosts;
 use tangent::gpu::state::GpuState;
+use tangent::sph::mbt::GhostRule;
 
 fn compare(ctx: &tangent::gpu::GpuContext, scene: &tangent::Scene, p: &Particles) {
     let support = scene.kernel.support();
@@ -18,7 +19,7 @@ fn compare(ctx: &tangent::gpu::GpuContext, scene: &tangent::Scene, p: &Particles
     let nl = NeighbourLists::build(&scene.domain, support, &p.position, cap).unwrap();
     let gl = mbt_ghosts(p, &nl, &scene.domain, support);
     let state = GpuState::upload(ctx, scene, p, &nl, &gl, 1.0).unwrap();
-    let pass = MbtGhosts::new(ctx, scene.kernel.kind, &state).unwrap();
+    let pass = MbtGhosts::new(ctx, scene.kernel.kind, &state, GhostRule::MultipleTangents).unwrap();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     encoder.clear_buffer(&state.ghosts, 0, None);
     pass.record(&mut encoder);

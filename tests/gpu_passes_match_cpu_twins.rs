@@ -1,5 +1,5 @@
-//! Each GPU kernel-sum pass (`viscous`, `divergence`, `projection`) gives what its CPU
-//! twin gives on the same disordered input, ghosts and a body force included, to f32
+//! Each GPU kernel-sum pass (`viscous`, `divergence`, `projection`, `wall_force`) gives
+//! what its CPU twin gives on the same disordered input, ghosts and a body force included, to f32
 //! accuracy.
 
 mod common;
@@ -9,9 +9,9 @@ use tangent::cpu::CpuSolver;
 use tangent::cpu::ghosts::GhostLists;
 use tangent::cpu::neighbours::NeighbourLists;
 use tangent::cpu::ppe::{assemble, pcg};
-use tangent::cpu::stages::{Neighbourhood, divergence, projection, viscous};
+use tangent::cpu::stages::{Neighbourhood, divergence, projection, viscous, wall_force};
 use tangent::gpu::GpuContext;
-use tangent::gpu::passes::{Divergence, Projection, Viscous};
+use tangent::gpu::passes::{Divergence, Projection, Viscous, WallForcePass};
 use tangent::gpu::state::{GpuState, Scales};
 
 /// A cavity after 20 CPU steps: particles off the lattice, every ghost kind in use.
@@ -132,4 +132,32 @@ fn projection_matches_its_twin() {
     );
     eprintln!("projection: worst difference {worst:.2e} of the largest pressure correction");
     assert!(worst < 1e-3, "{worst}");
+}
+
+#[test]
+fn wall_force_matches_its_twin() {
+    let Some(ctx) = common::gpu("wall_force_matches_its_twin") else {
+        return;
+    };
+    for treatment in ["lennard-jones", "monaghan"] {
+        let set = format!("sph.wall_treatment=\"{treatment}\"");
+        let solver = common::cavity_after(20, &["resolution.particles=31", &set]);
+        let (nl, gl) = solver.neighbourhood().unwrap();
+        let dt = solver.next_dt();
+        let s = &solver.scene;
+        let force = s.wall_force().expect("a rival treatment with a force");
+        let cpu: Vec<DVec2> = wall_force(&Neighbourhood::of(&solver, &nl, &gl), force)
+            .into_iter()
+            .map(|a| a * dt)
+            .collect();
+        let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
+        let scales = Scales::of(s);
+        state.write_v_star(&ctx, &vec![DVec2::ZERO; cpu.len()], scales);
+        let pass = WallForcePass::new(&ctx, s.kernel.kind, &state, force, scales);
+        submit(&ctx, |e| pass.record(e));
+        let gpu = state.read_velocity(&ctx, &state.v_star, scales).unwrap();
+        let worst = relative(&gpu, &cpu, |a, b| (a - b).length(), |b| b.length());
+        eprintln!("{treatment}: worst difference {worst:.2e} of the largest dt a");
+        assert!(worst < 1e-3, "{treatment}: {worst}");
+    }
 }

@@ -4,7 +4,7 @@
 use crate::cpu::neighbours::NeighbourLists;
 use crate::particles::Particles;
 use crate::sph::domain::Domain;
-use crate::sph::mbt::{Ghost, Near, NearWall, ghosts_for_receiver};
+use crate::sph::mbt::{Ghost, GhostRule, Near, NearWall, ghosts_for_receiver};
 use rayon::prelude::*;
 
 /// Ghosts of fluid particle i are `ghosts[start[i]..start[i + 1]]`.
@@ -33,7 +33,19 @@ impl GhostLists {
 /// joined in order, so the result does not depend on the thread count.
 const CHUNK: usize = 256;
 
+/// The MBT ghosts of every fluid particle (the seed's rule).
 pub fn mbt_ghosts(p: &Particles, nl: &NeighbourLists, domain: &Domain, support: f64) -> GhostLists {
+    ghosts(p, nl, domain, support, GhostRule::MultipleTangents)
+}
+
+/// The ghosts of every fluid particle under `rule`.
+pub fn ghosts(
+    p: &Particles,
+    nl: &NeighbourLists,
+    domain: &Domain,
+    support: f64,
+    rule: GhostRule,
+) -> GhostLists {
     let n_fluid = p.n_fluid;
     let chunks: Vec<(Vec<u32>, Vec<Ghost>)> = (0..n_fluid.div_ceil(CHUNK))
         .into_par_iter()
@@ -63,6 +75,7 @@ pub fn mbt_ghosts(p: &Particles, nl: &NeighbourLists, domain: &Domain, support: 
                     }
                 }
                 let before = out.len();
+                rule.select(&mut walls);
                 if !walls.is_empty() {
                     ghosts_for_receiver(support, &fluids, &walls, &mut out);
                 }

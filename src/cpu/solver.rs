@@ -1,7 +1,7 @@
 //! The CPU reference stepper (f64, rayon): one ISPH step is the numbered stages of the
 //! crate docs, run in the plan's order.
 
-use crate::cpu::ghosts::{GhostLists, mbt_ghosts};
+use crate::cpu::ghosts::{GhostLists, ghosts};
 use crate::cpu::neighbours::{NeighbourLists, NeighbourOverflow};
 use crate::cpu::ppe::{self, PcgReport};
 use crate::cpu::stages::{self, Neighbourhood};
@@ -122,10 +122,11 @@ impl CpuSolver {
             step: self.steps + 1,
             overflow,
         })?;
-        let gl = if self.plan.has(Stage::MbtGhosts) {
-            mbt_ghosts(p, &nl, &self.scene.domain, support)
-        } else {
-            GhostLists::empty(p.n_fluid)
+        let gl = match self.scene.wall_treatment.ghost_rule() {
+            Some(rule) if self.plan.has_ghosts() => {
+                ghosts(p, &nl, &self.scene.domain, support, rule)
+            }
+            _ => GhostLists::empty(p.n_fluid),
         };
         Ok((nl, gl))
     }
@@ -181,8 +182,14 @@ impl CpuSolver {
             }
         };
 
-        let v_star = stages::viscous(&nb, nu, force, dt);
+        let mut v_star = stages::viscous(&nb, nu, force, dt);
         check(&v_star, "viscous")?;
+        if let Some(wall) = s.wall_force().filter(|_| self.plan.has_wall_force()) {
+            for (v, a) in v_star.iter_mut().zip(stages::wall_force(&nb, wall)) {
+                *v += dt * a;
+            }
+            check(&v_star, wall.name())?;
+        }
         let div = stages::divergence(&nb, &v_star);
         let system = ppe::assemble(&nb, &div, dt, rho, force);
         let mut pressure = self.particles.pressure.clone();

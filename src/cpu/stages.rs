@@ -11,6 +11,7 @@ use crate::sph::domain::Domain;
 use crate::sph::kernel::Kernel;
 use crate::sph::mbt::Ghost;
 use crate::sph::operators;
+use crate::sph::wall_force::WallForce;
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -137,6 +138,24 @@ pub fn viscous(nb: &Neighbourhood, nu: f64, force: DVec2, dt: f64) -> Vec<DVec2>
                 DVec2::ZERO
             };
             v[i] + dt * (nu * lap + force)
+        })
+        .collect()
+}
+
+/// The rival treatments' wall repulsion: the acceleration of every fluid particle from
+/// the wall particles among its neighbours (zero at wall particles).
+pub fn wall_force(nb: &Neighbourhood, force: WallForce) -> Vec<DVec2> {
+    let p = nb.particles;
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            if !p.is_fluid(i) {
+                return DVec2::ZERO;
+            }
+            nb.real(i)
+                .filter(|(j, _, _)| !p.is_fluid(*j))
+                .map(|(j, r, _)| force.acceleration(r, p.wall_normal[j - p.n_fluid]))
+                .sum()
         })
         .collect()
 }

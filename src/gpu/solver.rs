@@ -6,7 +6,7 @@ use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
     Advection, Divergence, MaxSpeed, MbtGhosts, MeanVelocity, NeighbourSearch, Pcg, PcgBuffers,
-    PcgLimits, PpeAssemble, Projection, Reorder, Shifting, Viscous,
+    PcgLimits, PpeAssemble, Projection, Reorder, Shifting, Viscous, WallForcePass,
 };
 use super::state::{GpuState, Scales, Snapshot};
 use super::timing::{PROFILE_EVERY, StageClock};
@@ -54,6 +54,8 @@ pub struct GpuSolver {
     search: NeighbourSearch,
     reorder: Reorder,
     ghosts: Option<MbtGhosts>,
+    /// The rival treatments' wall repulsion, where the plan has it.
+    wall_force: Option<WallForcePass>,
     viscous: (Viscous, wgpu::BindGroup),
     divergence: (Divergence, wgpu::BindGroup),
     assemble: (PpeAssemble, wgpu::BindGroup),
@@ -119,11 +121,14 @@ impl GpuSolver {
         let cap = state.capacity;
         let search = NeighbourSearch::new(&ctx, &scene, &state)?;
         let reorder = Reorder::new(&ctx, &state, &search.order)?;
-        let ghosts = if plan.has(Stage::MbtGhosts) {
-            Some(MbtGhosts::new(&ctx, kind, &state)?)
-        } else {
-            None
+        let ghosts = match scene.wall_treatment.ghost_rule() {
+            Some(rule) if plan.has_ghosts() => Some(MbtGhosts::new(&ctx, kind, &state, rule)?),
+            _ => None,
         };
+        let wall_force = scene
+            .wall_force()
+            .filter(|_| plan.has_wall_force())
+            .map(|f| WallForcePass::new(&ctx, kind, &state, f, scales));
         let viscous = Viscous::new(&ctx, kind, cap);
         let viscous_bind = viscous.bind(&ctx, &state);
         let divergence = Divergence::new(&ctx, kind, cap);
@@ -162,6 +167,7 @@ impl GpuSolver {
             search,
             reorder,
             ghosts,
+            wall_force,
             viscous: (viscous, viscous_bind),
             divergence: (divergence, divergence_bind),
             assemble: (assemble, assemble_bind),
@@ -247,6 +253,10 @@ impl GpuSolver {
         }
         mark(&mut encoder, 3);
         self.viscous.0.record(&mut encoder, &self.viscous.1, st);
+        // Timed with the viscous stage: both make v*.
+        if let Some(w) = &self.wall_force {
+            w.record(&mut encoder);
+        }
         mark(&mut encoder, 4);
         self.divergence
             .0

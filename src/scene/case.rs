@@ -142,16 +142,50 @@ pub struct ResolutionSection {
 pub enum WallTreatment {
     /// Multiple boundary tangent ghosts (the seed's method).
     Mbt,
+    /// Ghosts mirrored about one tangent only, that of the wall particle nearest the
+    /// receiver (Morris, Fox & Zhu 1997; the seed's "single boundary tangent").
+    SingleTangent,
+    /// No ghosts; a Lennard-Jones repulsion from the wall particles (seed Eq. 16).
+    LennardJones,
+    /// No ghosts; Monaghan's boundary force along the wall normals (seed Eqs. 17-19).
+    Monaghan,
+    /// No ghosts; a fluid particle that crosses a wall tangent is reflected back with its
+    /// normal velocity reversed (the advection stage's wall-crossing guard, here the wall
+    /// treatment itself).
+    Specular,
     /// Wall particles as plain neighbours, no ghosts: the truncated kernel, kept to show
     /// what the ghosts are for.
     None,
 }
 
 impl WallTreatment {
+    pub const ALL: [WallTreatment; 6] = [
+        WallTreatment::Mbt,
+        WallTreatment::SingleTangent,
+        WallTreatment::LennardJones,
+        WallTreatment::Monaghan,
+        WallTreatment::Specular,
+        WallTreatment::None,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             WallTreatment::Mbt => "mbt",
+            WallTreatment::SingleTangent => "single-tangent",
+            WallTreatment::LennardJones => "lennard-jones",
+            WallTreatment::Monaghan => "monaghan",
+            WallTreatment::Specular => "specular",
             WallTreatment::None => "none",
+        }
+    }
+
+    /// The tangents ghosts are mirrored about, for the treatments with ghosts.
+    pub fn ghost_rule(self) -> Option<crate::sph::mbt::GhostRule> {
+        use crate::sph::mbt::GhostRule;
+        match self {
+            WallTreatment::Mbt => Some(GhostRule::MultipleTangents),
+            WallTreatment::SingleTangent => Some(GhostRule::SingleTangent),
+            _ => None,
         }
     }
 }

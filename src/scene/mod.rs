@@ -79,6 +79,25 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The repulsive wall force of the rival treatments that have one: Lennard-Jones with
+    /// r0 = dx and K = U^2 (seed Eq. 16: K the largest speed squared), Monaghan's with
+    /// c = 10 U and the spacing as the wall particles' (Eqs. 17-19).
+    pub fn wall_force(&self) -> Option<crate::sph::wall_force::WallForce> {
+        use crate::sph::wall_force::{SOUND_SPEED_OVER_U, WallForce};
+        match self.wall_treatment {
+            WallTreatment::LennardJones => Some(WallForce::LennardJones {
+                r0: self.dx,
+                k: self.speed_scale * self.speed_scale,
+            }),
+            WallTreatment::Monaghan => Some(WallForce::Monaghan {
+                h: self.kernel.h,
+                spacing: self.dx,
+                sound_speed: SOUND_SPEED_OVER_U * self.speed_scale,
+            }),
+            _ => None,
+        }
+    }
+
     /// Kinematic viscosity nu = mu / rho.
     pub fn nu(&self) -> f64 {
         self.viscosity / self.density

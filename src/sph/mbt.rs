@@ -60,6 +60,32 @@ pub struct NearWall {
     pub normal: DVec2,
 }
 
+/// Which wall tangents a receiver's ghosts are mirrored about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GhostRule {
+    /// The tangent of every wall particle in the support (MBT, the seed's method).
+    MultipleTangents,
+    /// Only the tangent of the wall particle nearest the receiver (Morris et al. 1997).
+    SingleTangent,
+}
+
+impl GhostRule {
+    /// Narrows the receiver's walls to those the rule mirrors about: for a single tangent
+    /// the nearest (ties to the lower index, so that the choice is the GPU's too).
+    pub fn select(self, walls: &mut Vec<NearWall>) {
+        if self == GhostRule::SingleTangent
+            && let Some(nearest) = walls.iter().copied().min_by(|a, b| {
+                a.d.length_squared()
+                    .total_cmp(&b.d.length_squared())
+                    .then(a.index.cmp(&b.index))
+            })
+        {
+            walls.clear();
+            walls.push(nearest);
+        }
+    }
+}
+
 /// Appends the MBT ghosts of one receiver to `out`.
 ///
 /// `fluids` are the fluid particles near the receiver (a fluid receiver lists itself with

@@ -8,3 +8,4 @@ pub mod kernel;
 pub mod mbt;
 pub mod operators;
 pub mod timestep;
+pub mod wall_force;

@@ -4,7 +4,6 @@
 use crate::cpu::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::scene::Scene;
-use crate::scene::case::WallTreatment;
 use crate::sph::mbt::{Near, NearWall, ghosts_for_receiver, within};
 use glam::DVec2;
 use rayon::prelude::*;
@@ -53,7 +52,8 @@ pub fn sample(particles: &Particles, scene: &Scene, points: &[DVec2]) -> Vec<(DV
                     });
                 }
             });
-            if scene.wall_treatment == WallTreatment::Mbt {
+            if let Some(rule) = scene.wall_treatment.ghost_rule() {
+                rule.select(&mut walls);
                 let mut ghosts = Vec::new();
                 ghosts_for_receiver(support, &fluids, &walls, &mut ghosts);
                 for g in &ghosts {

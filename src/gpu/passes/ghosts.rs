@@ -1,11 +1,13 @@
-//! `shaders/mbt_ghosts.wgsl`: the MBT ghosts on the device, compacted by a prefix scan of
-//! the counts. CPU twin: [`crate::cpu::ghosts::mbt_ghosts`].
+//! `shaders/mbt_ghosts.wgsl`: the MBT ghosts on the device (or, for the rival
+//! `single-tangent` treatment, the single-tangent ones), compacted by a prefix scan of the
+//! counts. CPU twin: [`crate::cpu::ghosts::ghosts`].
 
-use super::{Binding, PrefixScan, bind_group, bind_group_layout, dispatch, groups, pipelines};
+use super::{Binding, PrefixScan, bind_group, bind_group_layout, dispatch, groups, pipelines_with};
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::GpuState;
 use crate::sph::kernel::KernelKind;
+use crate::sph::mbt::GhostRule;
 
 pub struct MbtGhosts {
     count: wgpu::ComputePipeline,
@@ -21,6 +23,7 @@ impl MbtGhosts {
         ctx: &GpuContext,
         kernel: KernelKind,
         state: &GpuState,
+        rule: GhostRule,
     ) -> Result<MbtGhosts, GpuError> {
         use Binding::*;
         let layout = bind_group_layout(
@@ -28,7 +31,8 @@ impl MbtGhosts {
             "mbt_ghosts",
             &[Uniform, Read, Read, Read, ReadWrite, ReadWrite, ReadWrite],
         );
-        let mut p = pipelines(
+        let single = f64::from(u8::from(rule == GhostRule::SingleTangent));
+        let mut p = pipelines_with(
             ctx,
             "mbt_ghosts",
             include_str!("../../../shaders/mbt_ghosts.wgsl"),
@@ -36,6 +40,7 @@ impl MbtGhosts {
             &["count_ghosts", "fill_ghosts"],
             state.capacity,
             kernel,
+            &[("SINGLE_TANGENT", single)],
         );
         let fill = p.pop().expect("entry");
         let count = p.pop().expect("entry");

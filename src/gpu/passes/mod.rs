@@ -7,6 +7,7 @@ mod neighbours;
 mod particle_sum;
 mod ppe;
 mod reorder;
+mod wall_force;
 
 pub use ghosts::MbtGhosts;
 pub use motion::{Advection, MaxSpeed, MeanVelocity, ShiftParams, Shifting};
@@ -14,6 +15,7 @@ pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgLimits, PcgParams, PpeAssemble};
 pub use reorder::Reorder;
+pub use wall_force::WallForcePass;
 
 use super::context::GpuContext;
 use crate::sph::kernel::KernelKind;
@@ -82,6 +84,24 @@ pub(crate) fn pipelines(
     capacity: u32,
     kernel: KernelKind,
 ) -> Vec<wgpu::ComputePipeline> {
+    pipelines_with(ctx, label, source, layout, entries, capacity, kernel, &[])
+}
+
+/// As [`pipelines`], with the shader's own `override` constants besides KERNEL and
+/// CAPACITY.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pipelines_with(
+    ctx: &GpuContext,
+    label: &str,
+    source: &str,
+    layout: &wgpu::BindGroupLayout,
+    entries: &[&str],
+    capacity: u32,
+    kernel: KernelKind,
+    overrides: &[(&str, f64)],
+) -> Vec<wgpu::ComputePipeline> {
+    let mut constants = vec![("KERNEL", kernel_id(kernel)), ("CAPACITY", capacity as f64)];
+    constants.extend_from_slice(overrides);
     let code = format!(
         "{}\n{}",
         include_str!("../../../shaders/shared/common.wgsl"),
@@ -110,7 +130,7 @@ pub(crate) fn pipelines(
                     module: &module,
                     entry_point: Some(name),
                     compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &[("KERNEL", kernel_id(kernel)), ("CAPACITY", capacity as f64)],
+                        constants: &constants,
                         zero_initialize_workgroup_memory: false,
                     },
                     cache: None,
