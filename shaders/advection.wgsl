@@ -1,6 +1,7 @@
 // r += dt v + dr with the wall-crossing guard: a fluid particle that ends behind the
-// tangent of its nearest wall particle (ties to the lower index) is reflected back in
-// front of it, its normal velocity relative to the wall reversed, and counted; positions
+// tangent of its nearest wall particle (faces before corners, ties to the lower index) is
+// reflected back in front of it, its normal velocity relative to the wall reversed, and
+// counted; if that lands behind another wall it stays where it was; positions
 // wrap on periodic axes. Writes `position_next` (the old positions are still read by
 // others). CPU twin: cpu::stages::advection.
 
@@ -27,6 +28,37 @@ fn wrap(p: vec2<f32>) -> vec2<f32> {
     return out;
 }
 
+// The wall particle among i's neighbours that `r` is judged against: faces before
+// corners (a corner's bisector tangent would let a particle slip past it), then the
+// nearest, ties to the lower index. Returns n_total when i has no wall neighbour.
+fn nearest_wall(i: u32, r: vec2<f32>) -> u32 {
+    let row = i * (CAPACITY + 1u);
+    let count = neighbours[row];
+    var best = params.n_total;
+    var best_corner = 2u;
+    var best_r2 = 3.4e38;
+    for (var k = 0u; k < count; k++) {
+        let w = neighbours[row + 1u + k];
+        if w < params.n_fluid {
+            continue;
+        }
+        let d = min_image(r - position[w], params);
+        let r2 = dot(d, d);
+        let corner = walls[w - params.n_fluid].corner;
+        if corner < best_corner || (corner == best_corner && (r2 < best_r2 || (r2 == best_r2 && w < best))) {
+            best_corner = corner;
+            best_r2 = r2;
+            best = w;
+        }
+    }
+    return best;
+}
+
+// How far `r` is in front of wall particle w's tangent (negative: behind it).
+fn ahead(w: u32, r: vec2<f32>) -> f32 {
+    return dot(min_image(r - position[w], params), walls[w - params.n_fluid].normal);
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
@@ -39,32 +71,19 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     var v = velocity[i];
     var r = position[i] + params.dt * v + shift[i];
-    let row = i * (CAPACITY + 1u);
-    let count = neighbours[row];
-    var best = 0xffffffffu;
-    var best_d = vec2<f32>(0.0);
-    var best_r2 = 3.4e38;
-    for (var k = 0u; k < count; k++) {
-        let w = neighbours[row + 1u + k];
-        if w < params.n_fluid {
-            continue;
-        }
-        let d = min_image(r - position[w], params);
-        let r2 = dot(d, d);
-        if r2 < best_r2 {
-            best_r2 = r2;
-            best = w;
-            best_d = d;
-        }
-    }
-    if best != 0xffffffffu {
-        let n = walls[best - params.n_fluid].normal;
-        let s = dot(best_d, n);
+    let w = nearest_wall(i, r);
+    if w < params.n_total {
+        let s = ahead(w, r);
         if s < 0.0 {
+            let n = walls[w - params.n_fluid].normal;
             r -= 2.0 * s * n;
-            let rel = v - velocity[best];
+            let rel = v - velocity[w];
             v -= 2.0 * min(dot(rel, n), 0.0) * n;
             atomicAdd(&crossings[0], 1u);
+            let again = nearest_wall(i, r);
+            if again < params.n_total && ahead(again, r) < 0.0 {
+                r = position[i];
+            }
         }
     }
     velocity[i] = v;

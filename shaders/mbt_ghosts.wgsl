@@ -1,9 +1,10 @@
 // MBT ghosts of every fluid particle, as in src/sph/mbt.rs: for each fluid neighbour j
 // (itself first, then its list in index order) and each wall particle b in its list, the
 // mirror of j about b's tangent is a ghost when b, j (from b) and the image are inside
-// the support; the n_ij images of one mother share its mass. `count_ghosts` writes the
-// count per particle, a prefix scan turns the counts into starts, `fill_ghosts` writes
-// them compacted; more than the buffer holds raises `overflow`. The support test keeps a
+// the support and both i and j are in front of b's tangent; the n_ij images of one
+// mother share its mass. `count_ghosts` writes the count per particle, a prefix scan
+// turns the counts into starts, `fill_ghosts` writes them compacted; more than the
+// buffer holds raises `overflow`. The support test keeps a
 // margin suited to f32. With SINGLE_TANGENT (the rival treatment of Morris et al. 1997)
 // only the wall particle nearest i is mirrored about. CPU twin: cpu::ghosts::ghosts.
 
@@ -24,6 +25,7 @@ fn inside(d: vec2<f32>, s: f32) -> bool {
 // Visits the ghosts of fluid particle i; writes them from `first` when `write`.
 fn visit(i: u32, write: bool, first: u32) -> u32 {
     let s = kernel_support(params.h) * (1.0 - 1e-5);
+    let front = 1e-5 * s;
     let row = i * (CAPACITY + 1u);
     let count = neighbours[row];
     let pi = position[i];
@@ -68,7 +70,8 @@ fn visit(i: u32, write: bool, first: u32) -> u32 {
                 }
                 let db = min_image(position[b] - pi, params);
                 let nb = walls[b - params.n_fluid].normal;
-                if !inside(db, s) || !inside(dj - db, s) {
+                // Receiver and mother both in front of b's tangent (sph::mbt).
+                if !inside(db, s) || !inside(dj - db, s) || -dot(db, nb) <= front || dot(dj - db, nb) <= front {
                     continue;
                 }
                 let g = dj - 2.0 * dot(dj - db, nb) * nb;

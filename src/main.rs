@@ -10,6 +10,8 @@ use tangent::output::checkpoint::{self, SolverState};
 use tangent::plan::Plan;
 use tangent::run::{BackendChoice, RunOptions, RunState, make_backend, run};
 use tangent::scene::Scene;
+use tangent::scene::case::WallTreatment;
+use tangent::validate::stability::{self, HARD_CASES, TREATMENTS};
 use tangent::validate::{SweepError, convergence, cylinder};
 
 #[derive(Parser)]
@@ -34,16 +36,17 @@ enum Command {
     /// Time the cavity step at several particle counts; writes bench.json.
     Bench(BenchArgs),
     /// Run a benchmark at several resolutions and compare it with its reference:
-    /// `poiseuille`, `couette`, `taylor-green` (convergence orders) or `cylinder`.
+    /// `poiseuille`, `couette`, `taylor-green` (convergence orders), `cylinder`, or
+    /// `stability` (the hard cases under MBT and the rival wall treatments).
     Validate(ValidateArgs),
 }
 
 #[derive(Args)]
 struct ValidateArgs {
-    /// `poiseuille`, `couette`, `taylor-green` or `cylinder`.
+    /// `poiseuille`, `couette`, `taylor-green`, `cylinder` or `stability`.
     benchmark: String,
-    /// The case file (default: cases/<benchmark>.toml; for the cylinder, the folder of
-    /// the file given holds the cylinder-re<N>.toml cases).
+    /// The case file (default: cases/<benchmark>.toml; for the cylinder and stability,
+    /// the folder of the file given holds their cases).
     #[arg(long)]
     case: Option<PathBuf>,
     /// Cylinder: the Reynolds numbers Re_D of the cases/cylinder-re<N>.toml to run
@@ -63,11 +66,43 @@ struct ValidateArgs {
     backend: BackendChoice,
     #[arg(long, value_name = "NAME")]
     adapter: Option<String>,
+    /// Stability: the hard cases to run (default: all of them).
+    #[arg(long, value_delimiter = ',')]
+    cases: Vec<String>,
+    /// Stability: the wall treatments (default: mbt and the seed's rivals).
+    #[arg(long, value_delimiter = ',', value_parser = parse_treatment)]
+    treatments: Vec<WallTreatment>,
+    /// Stop each run after N steps.
+    #[arg(long, value_name = "N")]
+    max_steps: Option<u64>,
     /// Output folder (default: out/validate-<benchmark>).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     #[arg(long)]
     quiet: bool,
+}
+
+impl ValidateArgs {
+    /// The folder of `--case` (default `cases/`): where a sweep over several cases finds them.
+    fn cases_dir(&self) -> PathBuf {
+        self.case
+            .as_ref()
+            .map(|c| c.parent().map(|p| p.to_path_buf()).unwrap_or_default())
+            .unwrap_or_else(|| PathBuf::from("cases"))
+    }
+}
+
+fn parse_treatment(s: &str) -> Result<WallTreatment, String> {
+    WallTreatment::ALL
+        .into_iter()
+        .find(|t| t.name() == s)
+        .ok_or_else(|| {
+            let names: Vec<&str> = WallTreatment::ALL.iter().map(|t| t.name()).collect();
+            format!(
+                "unknown wall treatment `{s}`; expected one of {}",
+                names.join(", ")
+            )
+        })
 }
 
 #[derive(Args)]
@@ -273,11 +308,7 @@ fn real_main() -> Result<()> {
                     println!("wrote {}", out.join("convergence.csv").display());
                 }
                 "cylinder" => {
-                    let cases = args
-                        .case
-                        .clone()
-                        .map(|c| c.parent().map(|p| p.to_path_buf()).unwrap_or_default())
-                        .unwrap_or_else(|| PathBuf::from("cases"));
+                    let cases = args.cases_dir();
                     let reynolds: Vec<u32> = if args.reynolds.is_empty() {
                         vec![10, 20, 30, 40, 50]
                     } else {
@@ -295,8 +326,34 @@ fn real_main() -> Result<()> {
                     print!("{}", cylinder::format_table(&rows));
                     println!("wrote {}", out.join("cylinder.csv").display());
                 }
+                "stability" => {
+                    let cases: Vec<String> = if args.cases.is_empty() {
+                        HARD_CASES.iter().map(|c| c.to_string()).collect()
+                    } else {
+                        args.cases.clone()
+                    };
+                    let treatments = if args.treatments.is_empty() {
+                        TREATMENTS.to_vec()
+                    } else {
+                        args.treatments.clone()
+                    };
+                    let dir = args.cases_dir();
+                    let rows = stability::sweep(
+                        &dir,
+                        &cases,
+                        &treatments,
+                        &args.set,
+                        args.max_steps,
+                        &out,
+                        args.reuse,
+                        &mut backend,
+                        !quiet,
+                    )?;
+                    print!("{}", stability::format_table(&rows));
+                    println!("wrote {}", out.join("stability.csv").display());
+                }
                 other => bail!(
-                    "validate: unknown benchmark `{other}`; expected poiseuille, couette, taylor-green or cylinder"
+                    "validate: unknown benchmark `{other}`; expected poiseuille, couette, taylor-green, cylinder or stability"
                 ),
             }
         }

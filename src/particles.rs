@@ -19,6 +19,25 @@ pub struct Particles {
     /// Per wall particle (index `i - n_fluid`): unit normal into the fluid.
     pub wall_normal: Vec<DVec2>,
     pub wall_condition: Vec<WallCondition>,
+    /// Per wall particle: a corner, where walls meet (see `WallParticles::corner`).
+    pub wall_corner: Vec<bool>,
+}
+
+/// Moves each point by a uniform offset in [-a, a] on each axis, from a 64-bit LCG
+/// seeded by `seed`: the same start on every machine.
+fn perturb(points: &mut [DVec2], a: f64, seed: u64) {
+    let mut state = seed ^ 0x9e37_79b9_7f4a_7c15;
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for p in points {
+        let dx = (2.0 * uniform() - 1.0) * a;
+        let dy = (2.0 * uniform() - 1.0) * a;
+        *p += DVec2::new(dx, dy);
+    }
 }
 
 impl Particles {
@@ -44,6 +63,17 @@ impl Particles {
         let mut velocity = vec![DVec2::ZERO; n_fluid];
         velocity.extend_from_slice(&walls.velocity);
         let mut position = fluid;
+        let r = &scene.case.resolution;
+        if r.perturbation > 0.0 {
+            perturb(
+                &mut position,
+                r.perturbation * scene.dx,
+                r.perturbation_seed,
+            );
+            for x in &mut position {
+                *x = scene.domain.wrap(*x);
+            }
+        }
         position.extend_from_slice(&walls.position);
         let mut p = Particles {
             n_fluid,
@@ -54,6 +84,7 @@ impl Particles {
             density: vec![scene.density; n],
             wall_normal: walls.normal,
             wall_condition: walls.condition,
+            wall_corner: walls.corner,
         };
         // A run against a flow that is not at rest at t = 0 starts from it.
         if let Some(Reference::Exact(exact)) = scene.reference {

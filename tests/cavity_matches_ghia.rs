@@ -53,6 +53,15 @@ fn without_ghosts_particles_cross_the_walls() {
         "sph.wall_treatment=none",
     ]);
     let mut solver = CpuSolver::new(scene);
-    let summary = run(&mut solver, &options("cavity41-none", Some(300))).expect("300 steps run");
-    assert!(summary.wall_crossings > 0, "{summary:?}");
+    let opts = options("cavity41-none", Some(300));
+    // The run may also end in a blow-up (at step 167 when measured): the guard's reflections
+    // cannot hold a lid that drags particles through it.
+    let outcome = run(&mut solver, &opts);
+    let text = std::fs::read_to_string(opts.out_dir.join("summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(
+        summary["wall_crossings"].as_u64().unwrap() > 0,
+        "{summary} ({:?})",
+        outcome.err()
+    );
 }

@@ -214,6 +214,7 @@ fn ring_layout(radius: f64, dx: f64, rings: usize) -> (Setup, Vec<usize>) {
         mass: vec![1000.0 * dx * dx; n],
         density: vec![1000.0; n],
         wall_condition: vec![tangent::sph::boundary::WallCondition::NoSlip; n - n_fluid],
+        wall_corner: vec![false; n - n_fluid],
         wall_normal,
     };
     let nl = NeighbourLists::build(&scene.domain, scene.kernel.support(), &p.position, 96).unwrap();

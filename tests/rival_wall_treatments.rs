@@ -31,7 +31,13 @@ fn each_treatment_plans_its_own_stage_only() {
         let plan = Plan::for_scene(&with(t));
         for other in WallTreatment::ALL {
             if let Some(stage) = own(other) {
-                assert_eq!(plan.has(stage), t == other, "{}: {}", t.name(), stage.name());
+                assert_eq!(
+                    plan.has(stage),
+                    t == other,
+                    "{}: {}",
+                    t.name(),
+                    stage.name()
+                );
             }
         }
     }

@@ -22,7 +22,8 @@ struct StepParams {
 struct Wall {
     normal: vec2<f32>,
     condition: u32,
-    pad: u32,
+    // 1 where walls meet (the normal is their bisector).
+    corner: u32,
 }
 
 struct Ghost {

@@ -257,8 +257,10 @@ pub fn shifting(
 }
 
 /// Advection r += dt v + dr with the wall-crossing guard: a fluid particle that ends up
-/// behind the tangent of its nearest wall particle is reflected back in front of it, its
-/// normal velocity relative to the wall reversed, and counted. Returns the crossings.
+/// behind the tangent of its nearest wall particle (a face's rather than a corner's, whose
+/// bisector tangent would let a particle slip past a corner) is reflected back in front of
+/// it, its normal velocity relative to the wall reversed, and counted; if the reflection
+/// lands behind another wall, the particle stays where it was. Returns the crossings.
 pub fn advection(
     nb: &Neighbourhood,
     v: &mut [DVec2],
@@ -266,32 +268,40 @@ pub fn advection(
     dt: f64,
 ) -> (Vec<DVec2>, Vec<usize>) {
     let p = nb.particles;
+    // The wall particle among i's neighbours that `r` is judged against, and r - r_w.
+    let nearest = |i: usize, r: DVec2| {
+        nb.neighbours
+            .of(i)
+            .iter()
+            .map(|&w| w as usize)
+            .filter(|&w| !p.is_fluid(w))
+            .map(|w| (w, nb.domain.min_image(r - p.position[w])))
+            .min_by(|a, b| {
+                let corner = |w: usize| p.wall_corner[w - p.n_fluid];
+                corner(a.0)
+                    .cmp(&corner(b.0))
+                    .then(a.1.length_squared().total_cmp(&b.1.length_squared()))
+                    .then(a.0.cmp(&b.0))
+            })
+    };
+    let behind = |w: usize, d: DVec2| d.dot(p.wall_normal[w - p.n_fluid]);
     let moved: Vec<(DVec2, DVec2, bool)> = (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
             let mut r = p.position[i] + dt * v[i] + shift.get(i).copied().unwrap_or(DVec2::ZERO);
             let mut vi = v[i];
-            let nearest = nb
-                .neighbours
-                .of(i)
-                .iter()
-                .map(|&w| w as usize)
-                .filter(|&w| !p.is_fluid(w))
-                .map(|w| (w, nb.domain.min_image(r - p.position[w])))
-                .min_by(|a, b| {
-                    a.1.length_squared()
-                        .total_cmp(&b.1.length_squared())
-                        .then(a.0.cmp(&b.0))
-                });
             let mut crossed = false;
-            if let Some((w, d)) = nearest {
-                let n = p.wall_normal[w - p.n_fluid];
-                let s = d.dot(n);
+            if let Some((w, d)) = nearest(i, r) {
+                let s = behind(w, d);
                 if s < 0.0 {
+                    let n = p.wall_normal[w - p.n_fluid];
                     r -= 2.0 * s * n;
                     let rel = vi - p.velocity[w];
                     vi -= 2.0 * rel.dot(n).min(0.0) * n;
                     crossed = true;
+                    if nearest(i, r).is_some_and(|(w, d)| behind(w, d) < 0.0) {
+                        r = p.position[i];
+                    }
                 }
             }
             (nb.domain.wrap(r), vi, crossed)

@@ -24,13 +24,14 @@ pub struct StepParams {
     pub pad: [u32; 3],
 }
 
-/// A wall particle's normal and condition (0 no-slip, 1 free-slip, 2 zero-gradient).
+/// A wall particle's normal, condition (0 no-slip, 1 free-slip, 2 zero-gradient) and
+/// whether it is a corner (1), where walls meet.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuWall {
     pub normal: [f32; 2],
     pub condition: u32,
-    pub pad: u32,
+    pub corner: u32,
 }
 
 /// An MBT ghost: receiver-minus-ghost offset, mother, wall particle, share of the mass.

@@ -109,14 +109,15 @@ impl GpuState {
             .wall_normal
             .iter()
             .zip(&p.wall_condition)
-            .map(|(n, c)| GpuWall {
+            .zip(&p.wall_corner)
+            .map(|((n, c), corner)| GpuWall {
                 normal: f2(*n),
                 condition: match c {
                     WallCondition::NoSlip => 0,
                     WallCondition::FreeSlip => 1,
                     WallCondition::ZeroGradient => 2,
                 },
-                pad: 0,
+                corner: u32::from(*corner),
             })
             .collect();
         let cap = nl.capacity;

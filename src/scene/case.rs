@@ -135,6 +135,13 @@ pub struct ResolutionSection {
     pub particles: Option<u32>,
     /// Particle spacing, m.
     pub spacing: Option<f64>,
+    /// Moves every fluid particle of the initial lattice by a seeded uniform random offset
+    /// of up to this fraction of the spacing on each axis (0: the lattice as it is).
+    #[serde(default)]
+    pub perturbation: f64,
+    /// The seed of `perturbation`'s offsets.
+    #[serde(default)]
+    pub perturbation_seed: u64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]

@@ -38,6 +38,9 @@ pub struct WallParticles {
     pub normal: Vec<DVec2>,
     pub velocity: Vec<DVec2>,
     pub condition: Vec<WallCondition>,
+    /// Where walls meet: particles merged from two or more walls, whose normal is the
+    /// bisector (the wall-crossing guard prefers the faces' own normals).
+    pub corner: Vec<bool>,
 }
 
 impl WallParticles {
@@ -52,6 +55,7 @@ impl WallParticles {
         self.normal.push(n);
         self.velocity.push(v);
         self.condition.push(c);
+        self.corner.push(false);
     }
 }
 
@@ -80,12 +84,28 @@ fn signed_area(points: &[DVec2]) -> f64 {
 /// Places particles on every wall at spacing close to `dx` (each edge divided evenly).
 /// Particles that coincide (shared corners) are merged: their normals are summed and
 /// normalised (the bisector), their velocities averaged, the stricter condition kept.
+/// A polygon edge that lies along a straight wall (a block standing on the floor) is
+/// buried: it gets no particles, and the wall's particles strictly inside it are dropped,
+/// so that only the faces the fluid sees carry particles and the feet are corners.
 pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles {
+    let tol = 1e-6 * dx;
+    let segments: Vec<(DVec2, DVec2)> = walls
+        .iter()
+        .filter_map(|w| match &w.shape {
+            Shape::Segment { from, to, .. } => Some((*from, *to)),
+            _ => None,
+        })
+        .collect();
+    let along_a_wall = |a: DVec2, b: DVec2| {
+        segments
+            .iter()
+            .any(|&(f, t)| segment_distance(a, f, t) < tol && segment_distance(b, f, t) < tol)
+    };
+    let mut buried: Vec<(DVec2, DVec2)> = Vec::new();
     let mut out = WallParticles::default();
     let mut weight: Vec<f64> = Vec::new();
     let mut add = |out: &mut WallParticles, p: DVec2, n: DVec2, v: DVec2, c: WallCondition| {
         let p = domain.wrap(p);
-        let tol = 1e-6 * dx;
         if let Some(k) = out
             .position
             .iter()
@@ -94,6 +114,7 @@ pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles
             out.normal[k] += n;
             out.velocity[k] = (out.velocity[k] * weight[k] + v) / (weight[k] + 1.0);
             out.condition[k] = stricter(out.condition[k], c);
+            out.corner[k] = true;
             weight[k] += 1.0;
         } else {
             out.push(p, n, v, c);
@@ -123,6 +144,10 @@ pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles
                 let m = points.len();
                 for e in 0..m {
                     let (a, b) = (points[e], points[(e + 1) % m]);
+                    if along_a_wall(a, b) {
+                        buried.push((a, b));
+                        continue;
+                    }
                     let d = b - a;
                     let n = left_normal(d) * into_fluid;
                     let k = (d.length() / dx).round().max(1.0) as usize;
@@ -141,10 +166,28 @@ pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles
             }
         }
     }
-    for n in &mut out.normal {
-        *n = n.normalize();
+    let keep: Vec<bool> = out
+        .position
+        .iter()
+        .map(|&p| {
+            !buried.iter().any(|&(a, b)| {
+                segment_distance(p, a, b) < tol && (p - a).length() > tol && (p - b).length() > tol
+            })
+        })
+        .collect();
+    let mut kept = WallParticles::default();
+    for (k, _) in keep.iter().enumerate().filter(|(_, k)| **k) {
+        kept.push(
+            out.position[k],
+            out.normal[k].normalize(),
+            out.velocity[k],
+            out.condition[k],
+        );
+        if let Some(c) = kept.corner.last_mut() {
+            *c = out.corner[k];
+        }
     }
-    out
+    kept
 }
 
 fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
@@ -305,6 +348,43 @@ mod tests {
         assert!((w.velocity[top].x - 0.5).abs() < 1e-12);
         let fluid = fluid_particles(&d, &walls, 0.1, 3);
         assert_eq!(fluid.len(), 81);
+    }
+
+    #[test]
+    fn a_block_on_the_floor_buries_its_bottom_edge() {
+        let (d, mut walls) = square();
+        let block = [[0.3, 0.0], [0.7, 0.0], [0.7, 0.4], [0.3, 0.4]];
+        walls.push(Wall {
+            shape: Shape::Polygon {
+                points: block.iter().map(|p| DVec2::from(*p)).collect(),
+                solid: true,
+            },
+            condition: WallCondition::NoSlip,
+            velocity: DVec2::ZERO,
+            label: "block".into(),
+        });
+        let w = wall_particles(&walls, 0.1, &d);
+        assert!(w.normal.iter().all(|n| n.is_finite()));
+        // The floor under the block is gone (3 particles); its three faces add 4 + 4 + 3.
+        assert!(
+            w.position
+                .iter()
+                .all(|p| !(p.y.abs() < 1e-12 && p.x > 0.31 && p.x < 0.69))
+        );
+        assert_eq!(w.len(), 40 - 3 + 11);
+        for (x, n) in [(0.3, DVec2::new(-1.0, 1.0)), (0.7, DVec2::new(1.0, 1.0))] {
+            let k = w
+                .position
+                .iter()
+                .position(|p| (*p - DVec2::new(x, 0.0)).length() < 1e-12)
+                .unwrap();
+            assert!(w.corner[k]);
+            assert!(
+                (w.normal[k] - n.normalize()).length() < 1e-12,
+                "{}",
+                w.normal[k]
+            );
+        }
     }
 
     #[test]

@@ -297,6 +297,15 @@ impl Scene {
             }
             (None, Some(dx)) => positive("resolution.spacing", dx)?,
         };
+        let perturbation = case.resolution.perturbation;
+        if !(perturbation.is_finite() && (0.0..=0.3).contains(&perturbation)) {
+            return Err(err(
+                "resolution.perturbation",
+                format!(
+                    "expected a fraction of the spacing in [0, 0.3] (more would put particles on the walls), found {perturbation}"
+                ),
+            ));
+        }
         for axis in 0..2 {
             if domain.periodic[axis] {
                 let cells = size[axis] / dx;

@@ -6,7 +6,12 @@
 //! - for b in B(i) and each fluid particle j within the support of b, the mirror image
 //!   g = r_j - 2 ((r_j - r_b) . n_b) n_b is a ghost neighbour of i when |r_i - g| is inside
 //!   the support and the mother j is itself inside the support of i (the corner rule);
-//! - n_ij = how many b in B(i) give such a ghost of j; each of them carries m_j / n_ij.
+//! - n_ij = how many b in B(i) give such a ghost of j; each of them carries m_j / n_ij;
+//! - b mirrors only for receivers and mothers in front of its tangent (both, so that the
+//!   decision for (i, j) is that for (j, i)): round a convex corner or a circle, a fluid
+//!   particle behind a wall particle's tangent would be mirrored into the fluid, where
+//!   real particles already fill the kernel (the seed's steps say "mirrored"; its ghosts
+//!   are meant to lie outside the fluid).
 //!
 //! Every "inside the support" test goes through [`within`], whose small margin makes the
 //! decision for (i, j) and (j, i) agree on a lattice where ghosts sit exactly on the support
@@ -97,10 +102,15 @@ pub fn ghosts_for_receiver(
     walls: &[NearWall],
     out: &mut Vec<Ghost>,
 ) {
+    let front = MARGIN * support;
+    // Only tangents the receiver is in front of: behind one (round a convex corner or a
+    // circle), its half-plane is fluid, not wall.
+    let facing = |b: &&NearWall| within(b.d, support) && -b.d.dot(b.normal) > front;
     for j in fluids.iter().filter(|j| within(j.d, support)) {
         let first = out.len();
-        for b in walls.iter().filter(|b| within(b.d, support)) {
-            if !within(j.d - b.d, support) {
+        for b in walls.iter().filter(facing) {
+            // A mother behind (or on) the tangent would be mirrored into the fluid.
+            if !within(j.d - b.d, support) || (j.d - b.d).dot(b.normal) <= front {
                 continue;
             }
             let g = mirror(j.d, b.d, b.normal);

@@ -6,6 +6,7 @@ pub mod cylinder;
 pub mod exact;
 pub mod ghia;
 pub mod sample;
+pub mod stability;
 
 /// L-infinity and L2 (root mean square) of the differences.
 pub fn linf_l2(diff: impl Iterator<Item = f64>) -> (f64, f64) {
