@@ -86,8 +86,7 @@ fn rings_round_the_cylinder_fill_the_kernel() {
         hi = hi.max(sum);
     }
     eprintln!("sum V W next to the cylinder: {lo:.4} .. {hi:.4}");
-    // Measured 0.936 .. 1.247: the first ring over-fills to 1.17 (the tangents of a convex
-    // wall mirror more fluid than the cylinder hides), and the outer ring meets the
-    // lattice as close as dx / 2 (1.25), which shifting relaxes in the first steps.
+    // Measured 0.936 .. 1.247: the outer ring meets the lattice as close as dx / 2 (1.25),
+    // which shifting relaxes in the first steps.
     assert!(lo > 0.9 && hi < 1.28, "{lo} .. {hi}");
 }
