@@ -53,8 +53,9 @@ struct ValidateArgs {
     /// (default 10,20,30,40,50).
     #[arg(long, value_delimiter = ',')]
     reynolds: Vec<u32>,
-    /// Spacings across the reference length, comma-separated (default 10,20,40).
-    #[arg(long, value_delimiter = ',', default_value = "10,20,40")]
+    /// Poiseuille, Couette, Taylor-Green: spacings across the reference length,
+    /// comma-separated (default 10,20,40).
+    #[arg(long, value_delimiter = ',')]
     resolutions: Vec<u32>,
     /// Override any case value in every run (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -297,7 +298,11 @@ fn real_main() -> Result<()> {
                         .unwrap_or_else(|| PathBuf::from(format!("cases/{}.toml", args.benchmark)));
                     let rows = convergence::sweep(
                         &case,
-                        &args.resolutions,
+                        &if args.resolutions.is_empty() {
+                            vec![10, 20, 40]
+                        } else {
+                            args.resolutions.clone()
+                        },
                         &args.set,
                         &out,
                         args.reuse,
@@ -307,6 +312,10 @@ fn real_main() -> Result<()> {
                     print!("{}", convergence::format_table(&rows));
                     println!("wrote {}", out.join("convergence.csv").display());
                 }
+                "cylinder" | "stability" if !args.resolutions.is_empty() => bail!(
+                    "validate {}: --resolutions applies to poiseuille, couette and taylor-green; set one resolution for every run with --set resolution.particles=N",
+                    args.benchmark
+                ),
                 "cylinder" => {
                     let cases = args.cases_dir();
                     let reynolds: Vec<u32> = if args.reynolds.is_empty() {
