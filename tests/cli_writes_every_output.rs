@@ -1,6 +1,7 @@
 //! `tangent run` writes ParaView files, both centre lines as CSV, the PNG plot,
 //! diagnostics.csv, a checkpoint and a summary.json with every documented key; `tangent
-//! plan` prints the stages; a bad case exits non-zero with the file and key in the message.
+//! plan` prints the stages; a bad case exits non-zero with the file and key in the message;
+//! `tangent validate stability` tabulates every case under every treatment asked for.
 
 mod common;
 
@@ -192,4 +193,50 @@ fn bench_writes_its_table() {
         assert!(r["particle_steps_per_s"].as_f64().unwrap() > 0.0);
         assert!(r["pcg_iterations_per_step"].as_f64().unwrap() >= 1.0);
     }
+}
+
+#[test]
+fn validate_stability_tabulates_every_case_and_treatment() {
+    let out = common::scratch("cli-stability");
+    let o = tangent()
+        .args([
+            "validate",
+            "stability",
+            "--cases",
+            "cavity-cfl-limit",
+            "--treatments",
+            "mbt,lennard-jones",
+            "--max-steps",
+            "3",
+            "--set",
+            "resolution.particles=21",
+            "--set",
+            "output.vtk=false",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        table.contains("| cavity-cfl-limit | mbt | 3 |")
+            && table.contains("| cavity-cfl-limit | lennard-jones |"),
+        "{table}"
+    );
+    let csv = std::fs::read_to_string(out.join("stability.csv")).unwrap();
+    assert_eq!(
+        csv.lines()
+            .filter(|l| l.starts_with("cavity-cfl-limit,"))
+            .count(),
+        2
+    );
+    let refused = tangent()
+        .args(["validate", "cylinder", "--resolutions", "69"])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("resolution.particles"));
 }
