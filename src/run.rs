@@ -209,8 +209,6 @@ pub struct RunState {
     pub frames: Vec<(f64, String)>,
     pub exact_samples: Vec<ExactErrors>,
     pub exact_profiles: Vec<Vec<f64>>,
-    /// Exact-solution sample times passed.
-    pub samples_taken: usize,
     pub crossings_reported: u64,
     pub next_crossing_report: f64,
     pub ppe_iterations_max: u32,
@@ -324,7 +322,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         let state = backend.solver_state()?;
         let mut st = st.clone();
         st.wall_time_s += started.elapsed().as_secs_f64();
-        checkpoint::write(out, &scene.case, &scene.name, &backend.name(), &state, &st)?;
+        checkpoint::write(out, &scene.case, &scene.name, &state, &st)?;
         Ok(())
     };
 
@@ -337,7 +335,8 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         .sample_times
         .iter()
         .copied()
-        .skip(st.samples_taken)
+        // The samples taken so far, besides the one at t = 0.
+        .skip(st.exact_samples.len().saturating_sub(1))
         .peekable();
     let end = scene.time.end * (1.0 - 1e-12);
     while backend.time() < end {
@@ -386,7 +385,6 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         if let Some(e) = &exact_solution
             && sample_times.next_if(|s| t >= s * (1.0 - 1e-9)).is_some()
         {
-            st.samples_taken += 1;
             let p = backend.particles()?;
             st.exact_samples.push(exact::compare(p, e, t));
             st.exact_profiles.extend(profile_rows(p, e, t));

@@ -144,12 +144,17 @@ fn a_killed_run_resumes_to_the_uninterrupted_state() {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     // Let a few more checkpoints be written over it, then kill mid-run.
-    std::thread::sleep(std::time::Duration::from_millis(300));
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before it could be killed: make it longer"
+    );
     child.kill().unwrap();
     child.wait().unwrap();
     let scene = common::cavity(&["resolution.particles=31"]);
     let (killed_at, _, _) = state(&scene, &killed);
     eprintln!("killed after the checkpoint of step {killed_at}");
+    assert!(killed_at < 300, "the checkpoint is the finished run's");
 
     let resumed = tangent()
         .args([

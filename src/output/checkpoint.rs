@@ -34,7 +34,6 @@ struct Header {
     case: String,
     /// Where the case was read from, for messages.
     case_file: String,
-    backend: String,
     time: f64,
     steps: u64,
     drive_integral: Option<f64>,
@@ -48,7 +47,6 @@ struct Header {
 pub struct Checkpoint {
     pub case: String,
     pub case_file: String,
-    pub backend: String,
     pub time: f64,
     pub steps: u64,
     pub drive_integral: Option<f64>,
@@ -81,7 +79,6 @@ pub fn write(
     dir: &Path,
     case: &crate::scene::case::CaseFile,
     case_file: &str,
-    backend: &str,
     state: &SolverState,
     run: &RunState,
 ) -> std::io::Result<()> {
@@ -89,7 +86,6 @@ pub fn write(
     let header = Header {
         case: toml::to_string(case).map_err(std::io::Error::other)?,
         case_file: case_file.to_string(),
-        backend: backend.to_string(),
         time: state.time,
         steps: state.steps,
         drive_integral: state.drive_integral,
@@ -163,7 +159,6 @@ pub fn read(dir: &Path) -> Result<Checkpoint, CheckpointError> {
     let mut c = Checkpoint {
         case: h.case,
         case_file: h.case_file,
-        backend: h.backend,
         time: h.time,
         steps: h.steps,
         drive_integral: h.drive_integral,

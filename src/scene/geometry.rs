@@ -31,6 +31,24 @@ pub struct Wall {
     pub label: String,
 }
 
+impl Wall {
+    /// Centre and radius, for a circle.
+    pub fn circle(&self) -> Option<(DVec2, f64)> {
+        match self.shape {
+            Shape::Circle { center, radius } => Some((center, radius)),
+            _ => None,
+        }
+    }
+
+    /// End points, for a segment.
+    pub fn segment(&self) -> Option<(DVec2, DVec2)> {
+        match self.shape {
+            Shape::Segment { from, to, .. } => Some((from, to)),
+            _ => None,
+        }
+    }
+}
+
 /// Wall particles, struct of arrays.
 #[derive(Clone, Debug, Default)]
 pub struct WallParticles {
@@ -89,13 +107,7 @@ fn signed_area(points: &[DVec2]) -> f64 {
 /// so that only the faces the fluid sees carry particles and the feet are corners.
 pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles {
     let tol = 1e-6 * dx;
-    let segments: Vec<(DVec2, DVec2)> = walls
-        .iter()
-        .filter_map(|w| match &w.shape {
-            Shape::Segment { from, to, .. } => Some((*from, *to)),
-            _ => None,
-        })
-        .collect();
+    let segments: Vec<(DVec2, DVec2)> = walls.iter().filter_map(Wall::segment).collect();
     let along_a_wall = |a: DVec2, b: DVec2| {
         segments
             .iter()
@@ -237,13 +249,7 @@ pub fn fluid_particles(domain: &Domain, walls: &[Wall], dx: f64, rings: usize) -
         let n = (size[axis] / dx * (1.0 + 1e-9)).floor() as usize;
         if domain.periodic[axis] { n } else { n + 1 }
     };
-    let circles: Vec<(DVec2, f64)> = walls
-        .iter()
-        .filter_map(|w| match w.shape {
-            Shape::Circle { center, radius } => Some((center, radius)),
-            _ => None,
-        })
-        .collect();
+    let circles: Vec<(DVec2, f64)> = walls.iter().filter_map(Wall::circle).collect();
     let ring_zone = (rings as f64 + 0.5) * dx;
     let in_ring_zone = |p: DVec2| {
         circles

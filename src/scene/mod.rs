@@ -598,13 +598,7 @@ impl Scene {
                 Some(Reference::Ghia1982 { reynolds: table })
             }
             Some(ReferenceData::Cylinder) => {
-                let circles: Vec<(DVec2, f64)> = walls
-                    .iter()
-                    .filter_map(|w| match w.shape {
-                        Shape::Circle { center, radius } => Some((center, radius)),
-                        _ => None,
-                    })
-                    .collect();
+                let circles: Vec<(DVec2, f64)> = walls.iter().filter_map(Wall::circle).collect();
                 let [(center, radius)] = circles[..] else {
                     return Err(err(
                         "validation.reference",

@@ -40,7 +40,8 @@ pub type BackendFactory<'a> =
     dyn FnMut(crate::Scene) -> Result<Box<dyn crate::run::Backend>, SweepError> + 'a;
 
 /// One run of a sweep as its summary.json: with `reuse`, the one already in `dir` where
-/// `finished` accepts it; otherwise the scene is run into `dir`.
+/// `finished` accepts it; otherwise the scene is run into `dir` to its end, and a failed
+/// run is an error.
 pub fn run_or_reuse(
     scene: crate::Scene,
     dir: &std::path::Path,
@@ -49,13 +50,46 @@ pub fn run_or_reuse(
     backend: &mut BackendFactory,
     progress: bool,
 ) -> Result<serde_json::Value, SweepError> {
+    let how = SweepRun {
+        progress,
+        max_steps: None,
+        failure_is_a_result: false,
+    };
+    run_or_reuse_as(scene, dir, reuse, finished, backend, how)
+}
+
+/// How [`run_or_reuse_as`] runs a scene.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepRun {
+    pub progress: bool,
+    pub max_steps: Option<u64>,
+    /// A run that fails gives its summary.json (status `failed`) instead of an error:
+    /// the stability sweep tabulates how far each run got.
+    pub failure_is_a_result: bool,
+}
+
+/// As [`run_or_reuse`], run as `how` says.
+pub fn run_or_reuse_as(
+    scene: crate::Scene,
+    dir: &std::path::Path,
+    reuse: bool,
+    finished: impl Fn(&serde_json::Value) -> bool,
+    backend: &mut BackendFactory,
+    how: SweepRun,
+) -> Result<serde_json::Value, SweepError> {
     let path = dir.join("summary.json");
-    if reuse && let Ok(text) = std::fs::read_to_string(&path) {
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| SweepError::Summary {
-                path: path.clone(),
-                message: format!("not valid JSON: {e}"),
-            })?;
+    let read = || -> Result<serde_json::Value, SweepError> {
+        let text = std::fs::read_to_string(&path).map_err(|e| SweepError::Summary {
+            path: path.clone(),
+            message: format!("cannot read it: {e}"),
+        })?;
+        serde_json::from_str(&text).map_err(|e| SweepError::Summary {
+            path: path.clone(),
+            message: format!("not valid JSON: {e}"),
+        })
+    };
+    if reuse && path.exists() {
+        let v = read()?;
         if finished(&v) {
             return Ok(v);
         }
@@ -64,12 +98,21 @@ pub fn run_or_reuse(
     let mut b = backend(scene)?;
     let opts = crate::run::RunOptions {
         out_dir: dir.to_path_buf(),
-        max_steps: None,
-        progress,
-        ..Default::default()
+        max_steps: how.max_steps,
+        progress: how.progress,
+        resume: None,
     };
-    let s = crate::run::run(b.as_mut(), &opts).map_err(|e| {
-        SweepError::Run(format!("{name}: {e} (outputs so far in {})", dir.display()))
-    })?;
-    Ok(serde_json::to_value(&s).expect("a summary serialises"))
+    match crate::run::run(b.as_mut(), &opts) {
+        Ok(s) => Ok(serde_json::to_value(&s).expect("a summary serialises")),
+        Err(e) if how.failure_is_a_result => {
+            if how.progress {
+                eprintln!("{name}: {e}");
+            }
+            read()
+        }
+        Err(e) => Err(SweepError::Run(format!(
+            "{name}: {e} (outputs so far in {})",
+            dir.display()
+        ))),
+    }
 }

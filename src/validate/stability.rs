@@ -4,8 +4,7 @@
 //!
 //! A failed run is a result here, not an error: its summary.json says how far it got.
 
-use super::{BackendFactory, SweepError};
-use crate::run::{RunOptions, run};
+use super::{BackendFactory, SweepError, SweepRun, run_or_reuse_as};
 use crate::scene::case::WallTreatment;
 use serde::Serialize;
 use std::path::Path;
@@ -97,41 +96,16 @@ pub fn sweep(
             overrides.extend_from_slice(extra);
             let scene = crate::Scene::load(&cases_dir.join(format!("{case}.toml")), &overrides)?;
             let dir = out.join(case).join(t.name());
-            let path = dir.join("summary.json");
             let finished = |v: &serde_json::Value| {
                 v["status"].as_str().is_some_and(|s| s != "max-steps")
                     || v["steps"].as_u64() == max_steps
             };
-            let reused = std::fs::read_to_string(&path)
-                .ok()
-                .filter(|_| reuse)
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-                .filter(finished);
-            let summary = match reused {
-                Some(v) => v,
-                None => {
-                    let mut b = backend(scene)?;
-                    let opts = RunOptions {
-                        out_dir: dir.clone(),
-                        max_steps,
-                        progress,
-                        resume: None,
-                    };
-                    if let Err(e) = run(b.as_mut(), &opts)
-                        && progress
-                    {
-                        eprintln!("stability: {case} with {}: {e}", t.name());
-                    }
-                    let text = std::fs::read_to_string(&path).map_err(|e| SweepError::Summary {
-                        path: path.clone(),
-                        message: format!("the run wrote no summary: {e}"),
-                    })?;
-                    serde_json::from_str(&text).map_err(|e| SweepError::Summary {
-                        path: path.clone(),
-                        message: format!("not valid JSON: {e}"),
-                    })?
-                }
+            let how = SweepRun {
+                progress,
+                max_steps,
+                failure_is_a_result: true,
             };
+            let summary = run_or_reuse_as(scene, &dir, reuse, finished, backend, how)?;
             rows.push(StabilityRow::from_summary(case, t, &summary));
         }
     }
