@@ -1,14 +1,20 @@
 // Fickian particle shifting (Lind et al. 2012): dr = -A h |v|max dt grad C, grad C over
-// real neighbours and ghosts (|v|max of the projected velocity, reduced on the device), and the velocity carried to the shifted position,
+// real neighbours and ghosts (|v|max of the projected velocity, reduced on the device),
+// never leaving i closer than `wall_distance` to the tangent of a wall particle it stands
+// over, and (with the correction) the velocity carried to the shifted position,
 // v += (grad v) dr. Reads v (after projection) from `v_star`, writes the corrected
-// velocity into `velocity` and dr into `shift`. CPU twin: cpu::stages::shifting.
+// velocity into `velocity` and dr into `shift`. CPU twin: cpu::stages::shifting with
+// cpu::stages::ShiftParams.
 
 struct ShiftParams {
     // The shifting coefficient A.
     coefficient: f32,
-    pad0: f32,
-    pad1: f32,
-    pad2: f32,
+    // The least distance from a wall tangent a shift leaves a particle at.
+    wall_distance: f32,
+    // The particle spacing.
+    spacing: f32,
+    // 1: carry the velocity to the shifted position; 0: keep it.
+    velocity_correction: f32,
 }
 
 @group(0) @binding(0) var<uniform> params: StepParams;
@@ -65,7 +71,47 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         gx += dv * g.x;
         gy += dv * g.y;
     }
-    let dr = grad_c * (-sh.coefficient * h * max_speed[0] * params.dt);
+    var dr = grad_c * (-sh.coefficient * h * max_speed[0] * params.dt);
+    // The wall particles i stands over (in front of the tangent, its foot within a
+    // spacing), faces before corners and nearest first (ties to the lower index): that
+    // one's tangent, then, in a corner, the first facing another way (over 60 degrees
+    // apart).
+    var first = vec2<f32>(0.0);
+    for (var round = 0u; round < 2u; round++) {
+        var nearest = 3.4e38;
+        var best_corner = 2u;
+        var best = 0xffffffffu;
+        var r_near = vec2<f32>(0.0);
+        var n_near = vec2<f32>(0.0);
+        for (var k = 0u; k < count; k++) {
+            let j = neighbours[row + 1u + k];
+            if j < params.n_fluid {
+                continue;
+            }
+            let wall = walls[j - params.n_fluid];
+            let n = wall.normal;
+            let r = min_image(position[i] - position[j], params);
+            let along = dot(r, n);
+            let facing = round == 0u || dot(n, first) < 0.5;
+            if along <= 0.0 || length(r - along * n) >= sh.spacing || !facing {
+                continue;
+            }
+            let r2 = dot(r, r);
+            let c = wall.corner;
+            if c < best_corner || (c == best_corner && (r2 < nearest || (r2 == nearest && j < best))) {
+                best_corner = c;
+                nearest = r2;
+                best = j;
+                r_near = r;
+                n_near = n;
+            }
+        }
+        dr += max(sh.wall_distance - dot(r_near + dr, n_near), 0.0) * n_near;
+        first = n_near;
+        if round == 0u && nearest == 3.4e38 {
+            break;
+        }
+    }
     shift[i] = dr;
-    velocity[i] = vi + gx * dr.x + gy * dr.y;
+    velocity[i] = vi + sh.velocity_correction * (gx * dr.x + gy * dr.y);
 }

@@ -11,11 +11,14 @@
 //!    neighbours about the tangent of each nearby wall particle, with the corner rule and
 //!    the over-creation count ([`sph::mbt`]).
 //! 3. **time-step** — dt from the advective (seed Eq. 15), viscous and force limits.
-//! 4. **viscous** + **body-force** — predictor v* = v + dt (nu lap v + F).
+//! 4. **viscous** + **body-force** (with **flow-drive**, **fringe** and the rival
+//!    treatments' wall forces where the scene has them) — predictor
+//!    v* = v + dt (nu lap v + F + a_fringe + a_wall).
 //! 5. **pressure-solve** — the symmetric pressure Poisson equation assembled on the
 //!    neighbour lists (ghosts folded into their mothers) and solved by Jacobi-PCG.
 //! 6. **projection** — v = v* - dt grad p / rho.
-//! 7. **shifting** — Fickian particle shifting (Lind et al. 2012).
+//! 7. **shifting** — Fickian particle shifting (Lind et al. 2012), keeping particles off
+//!    the walls.
 //! 8. **advection** — r += dt v + dr, with the wall-crossing guard; **periodic-wrap**.
 //!
 //! Wall tangents (the wall particles' normals) are set once at start: walls are static.

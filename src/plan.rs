@@ -26,6 +26,9 @@ pub enum Stage {
     BodyForce,
     /// The flow drive: the body force set from the fluid's mean velocity.
     FlowDrive,
+    /// The fringe region: the velocity relaxed towards the drive's stream in a band
+    /// (sph::fringe), in the predictor.
+    Fringe,
     /// Pressure Poisson equation: assemble and solve.
     PressureSolve,
     /// v = v* - dt grad p / rho.
@@ -55,6 +58,7 @@ impl Stage {
             Stage::Viscous => "viscous",
             Stage::BodyForce => "body-force",
             Stage::FlowDrive => "flow-drive",
+            Stage::Fringe => "fringe",
             Stage::PressureSolve => "pressure-solve",
             Stage::Projection => "projection",
             Stage::Shifting => "shifting",
@@ -142,6 +146,16 @@ impl Plan {
                     Some(_) => "set by the flow drive".into(),
                     None => format!("body force {} m/s^2", scene.body_force),
                 },
+            );
+        }
+        if let Some(f) = &scene.fringe {
+            add(
+                Stage::Fringe,
+                Cadence::EveryStep,
+                format!(
+                    "[drive.fringe]: x in [{}, {}] m, rate {} 1/s",
+                    f.start, f.end, f.rate
+                ),
             );
         }
         if walls {

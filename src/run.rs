@@ -201,6 +201,8 @@ pub struct RunState {
     pub next_history: f64,
     pub next_checkpoint: f64,
     pub last_energy: Option<f64>,
+    /// The cylinder's wake length at the last steady-state check, D.
+    pub last_wake_length: Option<f64>,
     /// history.csv's rows.
     pub history: Vec<Vec<f64>>,
     /// diagnostics.csv's rows.
@@ -216,6 +218,7 @@ pub struct RunState {
     pub ppe_unconverged_steps: u64,
     pub wall_crossings: u64,
     pub steady_change: Option<f64>,
+    pub steady_wake_change: Option<f64>,
     pub diagnostics: RunDiagnostics,
     /// Wall time of the earlier legs of a resumed run, s.
     pub wall_time_s: f64,
@@ -431,13 +434,28 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             && t >= st.next_check * (1.0 - 1e-9)
         {
             st.next_check += scene.time.steady_window;
-            let e = backend.particles()?.kinetic_energy();
+            let p = backend.particles()?;
+            let e = p.kinetic_energy();
             if let Some(prev) = st.last_energy {
                 let change = (e - prev).abs() / e.max(f64::MIN_POSITIVE);
                 st.steady_change = Some(change);
                 steady = change < tol;
             }
             st.last_energy = Some(e);
+            // The kinetic energy settles while a wake still meanders: a cylinder run
+            // also waits for its wake length.
+            if let Some(Reference::Cylinder { center, diameter }) = scene.reference {
+                let (_, wake) = cylinder::centre_line(p, &scene, center, diameter);
+                match st.last_wake_length {
+                    Some(prev) => {
+                        let change = (wake - prev).abs();
+                        st.steady_wake_change = Some(change);
+                        steady &= change < scene.time.steady_wake_tolerance;
+                    }
+                    None => steady = false,
+                }
+                st.last_wake_length = Some(wake);
+            }
         }
         if steady {
             status = "steady";
@@ -524,6 +542,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     summary.ppe_unconverged_steps = st.ppe_unconverged_steps;
     summary.wall_crossings = st.wall_crossings;
     summary.steady_change = st.steady_change;
+    summary.steady_wake_change = st.steady_wake_change;
     summary.kinetic_energy_j_per_m = p.kinetic_energy();
     summary.stage_times_ms = backend.stage_times_ms().into_iter().collect();
     let force = backend.body_force();

@@ -193,6 +193,11 @@ fn references_and_drives_that_do_not_fit_the_scene() {
             "above 1",
         ),
         (
+            "sph.shifting_wall_distance=1.5",
+            "sph.shifting_wall_distance",
+            "[0, 1]",
+        ),
+        (
             "output.checkpoint_interval=-1",
             "output.checkpoint_interval",
             "positive",
@@ -203,4 +208,18 @@ fn references_and_drives_that_do_not_fit_the_scene() {
         assert_eq!(e.key, key, "--set {set}: {e}");
         assert!(e.message.contains(words), "--set {set}: {e}");
     }
+}
+
+#[test]
+fn a_fringe_must_lie_inside_the_period_and_relax() {
+    let cylinder =
+        std::fs::read_to_string(common::repo().join("cases/cylinder-re20.toml")).unwrap();
+    let e = refuse(&cylinder, &["drive.fringe.end=1.2"]);
+    assert_eq!(e.key, "drive.fringe");
+    assert!(e.message.contains("start < end inside"), "{e}");
+    let e = refuse(&cylinder, &["drive.fringe.start=0.9"]);
+    assert_eq!(e.key, "drive.fringe");
+    let e = refuse(&cylinder, &["drive.fringe.rate=0"]);
+    assert_eq!(e.key, "drive.fringe.rate");
+    assert!(e.message.contains("positive"), "{e}");
 }

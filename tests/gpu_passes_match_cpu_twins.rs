@@ -1,6 +1,6 @@
-//! Each GPU kernel-sum pass (`viscous`, `divergence`, `projection`, `wall_force`) gives
-//! what its CPU twin gives on the same disordered input, ghosts and a body force included, to f32
-//! accuracy.
+//! Each GPU predictor and kernel-sum pass (`viscous`, `divergence`, `projection`,
+//! `wall_force`, `fringe`) gives what its CPU twin gives on the same disordered input,
+//! ghosts and a body force included, to f32 accuracy.
 
 mod common;
 
@@ -9,10 +9,11 @@ use tangent::cpu::CpuSolver;
 use tangent::cpu::ghosts::GhostLists;
 use tangent::cpu::neighbours::NeighbourLists;
 use tangent::cpu::ppe::{assemble, pcg};
-use tangent::cpu::stages::{Neighbourhood, divergence, projection, viscous, wall_force};
+use tangent::cpu::stages::{Neighbourhood, divergence, fringe, projection, viscous, wall_force};
 use tangent::gpu::GpuContext;
-use tangent::gpu::passes::{Divergence, Projection, Viscous, WallForcePass};
+use tangent::gpu::passes::{Divergence, FringePass, Projection, Viscous, WallForcePass};
 use tangent::gpu::state::{GpuState, Scales};
+use tangent::sph::fringe::Fringe;
 
 /// A cavity after 20 CPU steps: particles off the lattice, every ghost kind in use.
 fn seeded() -> (CpuSolver, NeighbourLists, GhostLists, f64) {
@@ -160,4 +161,37 @@ fn wall_force_matches_its_twin() {
         eprintln!("{treatment}: worst difference {worst:.2e} of the largest dt a");
         assert!(worst < 1e-3, "{treatment}: {worst}");
     }
+}
+
+#[test]
+fn fringe_matches_its_twin() {
+    let Some(ctx) = common::gpu("fringe_matches_its_twin") else {
+        return;
+    };
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    // A band over the middle of the cavity, off the domain's corner, restoring a stream
+    // across the lid's flow.
+    let (lo, hi) = (s.domain.min.x, s.domain.max.x);
+    let band = Fringe {
+        start: lo + 0.3 * (hi - lo),
+        end: lo + 0.8 * (hi - lo),
+        rate: 3.0 / dt,
+        velocity: DVec2::new(0.5, -0.2) * s.speed_scale,
+    };
+    let cpu: Vec<DVec2> = fringe(&solver.particles, band)
+        .into_iter()
+        .map(|a| a * dt)
+        .collect();
+    let inside = cpu.iter().filter(|a| a.length() > 0.0).count();
+    assert!(inside > cpu.len() / 4, "{inside} of {} forced", cpu.len());
+    let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
+    let scales = Scales::of(s);
+    state.write_v_star(&ctx, &vec![DVec2::ZERO; cpu.len()], scales);
+    let pass = FringePass::new(&ctx, s.kernel.kind, &state, band, scales);
+    submit(&ctx, |e| pass.record(e));
+    let gpu = state.read_velocity(&ctx, &state.v_star, scales).unwrap();
+    let worst = relative(&gpu, &cpu, |a, b| (a - b).length(), |b| b.length());
+    eprintln!("fringe: worst difference {worst:.2e} of the largest dt a");
+    assert!(worst < 1e-4, "{worst}");
 }

@@ -67,3 +67,16 @@ fn periodic_axes_add_the_wrap() {
     let plan = Plan::for_scene(&common::scene(&text));
     assert!(plan.has(Stage::PeriodicWrap));
 }
+
+#[test]
+fn only_a_case_with_a_fringe_pays_for_it() {
+    let load = |name: &str| {
+        let path = common::repo().join(format!("cases/{name}.toml"));
+        Plan::for_scene(&tangent::Scene::load(&path, &[]).expect("the case loads"))
+    };
+    let cylinder = load("cylinder-re20");
+    assert!(cylinder.has(Stage::Fringe) && cylinder.has(Stage::FlowDrive));
+    // Periodic and forced along x, but no band: no fringe stage.
+    let channel = load("poiseuille");
+    assert!(!channel.has(Stage::Fringe));
+}

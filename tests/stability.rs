@@ -83,6 +83,13 @@ fn assert_stable(name: &str, overrides: &[&str], steps: u64, max_divergence: f64
 }
 
 #[test]
+fn cavity_at_reynolds_number_1000() {
+    // 41 x 41, 1500 steps to t = 937.5 s (9.4 L / U): the corner flows under the lid are
+    // set up by then.
+    assert_stable("cavity-re1000", &["resolution.particles=41"], 1500, 0.1);
+}
+
+#[test]
 fn backward_facing_step() {
     assert_stable(
         "backward-facing-step",

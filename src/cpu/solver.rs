@@ -190,6 +190,12 @@ impl CpuSolver {
             }
             check(&v_star, wall.name())?;
         }
+        if let Some(f) = s.fringe.filter(|_| self.plan.has(Stage::Fringe)) {
+            for (v, a) in v_star.iter_mut().zip(stages::fringe(&self.particles, f)) {
+                *v += dt * a;
+            }
+            check(&v_star, "fringe")?;
+        }
         let div = stages::divergence(&nb, &v_star);
         let system = ppe::assemble(&nb, &div, dt, rho, force);
         let mut pressure = self.particles.pressure.clone();
@@ -211,7 +217,7 @@ impl CpuSolver {
         check(&v, "projection")?;
         let shift = if self.plan.has(Stage::Shifting) {
             let max_speed = v.iter().map(|x| x.length()).fold(0.0, f64::max);
-            stages::shifting(&nb, &mut v, s.shifting, max_speed, dt)
+            stages::shifting(&nb, &mut v, stages::ShiftParams::of(s), max_speed, dt)
         } else {
             Vec::new()
         };

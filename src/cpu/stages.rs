@@ -8,6 +8,7 @@ use crate::cpu::ghosts::GhostLists;
 use crate::cpu::neighbours::NeighbourLists;
 use crate::particles::Particles;
 use crate::sph::domain::Domain;
+use crate::sph::fringe::Fringe;
 use crate::sph::kernel::Kernel;
 use crate::sph::mbt::Ghost;
 use crate::sph::operators;
@@ -160,6 +161,21 @@ pub fn wall_force(nb: &Neighbourhood, force: WallForce) -> Vec<DVec2> {
         .collect()
 }
 
+/// The fringe region's forcing at every fluid particle, from the velocity at the step's
+/// start (zero at wall particles).
+pub fn fringe(p: &Particles, fringe: Fringe) -> Vec<DVec2> {
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            if p.is_fluid(i) {
+                fringe.acceleration(p.position[i], p.velocity[i])
+            } else {
+                DVec2::ZERO
+            }
+        })
+        .collect()
+}
+
 /// div v at every fluid particle (zero at wall particles).
 pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
     let p = nb.particles;
@@ -218,17 +234,51 @@ pub fn projection(
     v
 }
 
+/// The shifting stage's settings (the shader's uniform of the same name).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShiftParams {
+    /// A.
+    pub coefficient: f64,
+    /// The least distance from a wall tangent a shift leaves a particle at, m.
+    pub wall_distance: f64,
+    /// The particle spacing, m.
+    pub spacing: f64,
+    pub velocity_correction: bool,
+}
+
+impl ShiftParams {
+    pub fn of(scene: &crate::scene::Scene) -> ShiftParams {
+        ShiftParams {
+            coefficient: scene.shifting,
+            wall_distance: scene.shifting_wall_distance,
+            spacing: scene.dx,
+            velocity_correction: scene.shifting_velocity_correction,
+        }
+    }
+}
+
 /// Fickian particle shifting (Lind et al. 2012): dr = -A h |v|max dt grad C with
-/// grad C = sum V_j grad W_ij over real neighbours and ghosts. The velocity is carried to
-/// the shifted position to first order, v += (grad v) dr. Returns dr per fluid particle.
+/// grad C = sum V_j grad W_ij over real neighbours and ghosts. The shift never leaves a
+/// particle closer than `wall_distance` to the tangent of a wall particle it stands over
+/// (in front of it, within a `spacing` along the tangent): the kernel's gradient vanishes as a particle meets its own mirror image, so near
+/// a wall neither the pressure nor grad C would push it back out (particles were drawn
+/// onto the Re = 1000 cavity's left wall under the lid that way). With
+/// `velocity_correction` the velocity is carried to the shifted position to first order,
+/// v += (grad v) dr. Returns dr per fluid particle.
 pub fn shifting(
     nb: &Neighbourhood,
     v: &mut [DVec2],
-    coefficient: f64,
+    params: ShiftParams,
     max_speed: f64,
     dt: f64,
 ) -> Vec<DVec2> {
     let p = nb.particles;
+    let ShiftParams {
+        coefficient,
+        wall_distance,
+        spacing,
+        velocity_correction,
+    } = params;
     let scale = -coefficient * nb.kernel.h * max_speed * dt;
     let shifted: Vec<(DVec2, DVec2)> = (0..p.n_fluid)
         .into_par_iter()
@@ -241,7 +291,37 @@ pub fn shifting(
                 .iter()
                 .map(|g| operators::grad_w(nb.kernel, g.offset) * nb.ghost_volume(g));
             let grad_c: DVec2 = real.chain(ghosts).sum();
-            let dr = grad_c * scale;
+            let mut dr = grad_c * scale;
+            // The wall particles i stands over (in front of the tangent, its foot within a
+            // spacing), faces before corners and nearest first, as the wall-crossing guard
+            // judges: that one's tangent, then, in a corner, the first facing another way
+            // (over 60 degrees apart). Round a convex wall the nearest tangent is the one
+            // that matters; the others cut in towards i.
+            let mut over: Vec<(bool, f64, usize, DVec2, DVec2)> = nb
+                .real(i)
+                .filter(|(j, _, _)| !p.is_fluid(*j))
+                .filter_map(|(j, r, _)| {
+                    let n = p.wall_normal[j - p.n_fluid];
+                    let along = r.dot(n);
+                    (along > 0.0 && (r - along * n).length() < spacing).then_some((
+                        p.wall_corner[j - p.n_fluid],
+                        r.length_squared(),
+                        j,
+                        r,
+                        n,
+                    ))
+                })
+                .collect();
+            over.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+            if let Some(&(_, _, _, r, n)) = over.first() {
+                dr += (wall_distance - (r + dr).dot(n)).max(0.0) * n;
+                if let Some(&(_, _, _, r2, n2)) = over.iter().find(|o| o.4.dot(n) < 0.5) {
+                    dr += (wall_distance - (r2 + dr).dot(n2)).max(0.0) * n2;
+                }
+            }
+            if !velocity_correction {
+                return (dr, v[i]);
+            }
             let grad_v = operators::vector_gradient(nb.kernel, v[i], nb.velocity_samples(i, v));
             (dr, v[i] + grad_v * dr)
         })

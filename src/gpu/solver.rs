@@ -5,13 +5,14 @@
 use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
-    Advection, Divergence, MaxSpeed, MbtGhosts, MeanVelocity, NeighbourSearch, Pcg, PcgBuffers,
-    PcgLimits, PpeAssemble, Projection, Reorder, Shifting, Viscous, WallForcePass,
+    Advection, Divergence, FringePass, MaxSpeed, MbtGhosts, MeanVelocity, NeighbourSearch, Pcg,
+    PcgBuffers, PcgLimits, PpeAssemble, Projection, Reorder, Shifting, Viscous, WallForcePass,
 };
 use super::state::{GpuState, Scales, Snapshot};
 use super::timing::{PROFILE_EVERY, StageClock};
 use crate::cpu::ghosts::mbt_ghosts;
 use crate::cpu::neighbours::NeighbourLists;
+use crate::cpu::stages::ShiftParams;
 use crate::cpu::{StepError, StepReport};
 use crate::output::checkpoint::SolverState;
 use crate::particles::Particles;
@@ -56,6 +57,7 @@ pub struct GpuSolver {
     ghosts: Option<MbtGhosts>,
     /// The rival treatments' wall repulsion, where the plan has it.
     wall_force: Option<WallForcePass>,
+    fringe: Option<FringePass>,
     viscous: (Viscous, wgpu::BindGroup),
     divergence: (Divergence, wgpu::BindGroup),
     assemble: (PpeAssemble, wgpu::BindGroup),
@@ -129,6 +131,10 @@ impl GpuSolver {
             .wall_force()
             .filter(|_| plan.has_wall_force())
             .map(|f| WallForcePass::new(&ctx, kind, &state, f, scales));
+        let fringe = scene
+            .fringe
+            .filter(|_| plan.has(Stage::Fringe))
+            .map(|f| FringePass::new(&ctx, kind, &state, f, scales));
         let viscous = Viscous::new(&ctx, kind, cap);
         let viscous_bind = viscous.bind(&ctx, &state);
         let divergence = Divergence::new(&ctx, kind, cap);
@@ -141,9 +147,16 @@ impl GpuSolver {
         let projection = Projection::new(&ctx, kind, cap);
         let projection_bind = projection.bind(&ctx, &state);
         let speed_projected = MaxSpeed::new(&ctx, &state.v_star, state.n_total)?;
-        let shifting = plan
-            .has(Stage::Shifting)
-            .then(|| Shifting::new(&ctx, kind, &state, scene.shifting, speed_projected.result()));
+        let shifting = plan.has(Stage::Shifting).then(|| {
+            Shifting::new(
+                &ctx,
+                kind,
+                &state,
+                ShiftParams::of(&scene),
+                scales.length,
+                speed_projected.result(),
+            )
+        });
         let advection = Advection::new(&ctx, kind, &state);
         let speed_new = MaxSpeed::new(&ctx, &state.velocity, state.n_total)?;
         let status = buffers::storage(&ctx, "status", &[0u32; 8], wgpu::BufferUsages::empty())?;
@@ -168,6 +181,7 @@ impl GpuSolver {
             reorder,
             ghosts,
             wall_force,
+            fringe,
             viscous: (viscous, viscous_bind),
             divergence: (divergence, divergence_bind),
             assemble: (assemble, assemble_bind),
@@ -253,9 +267,12 @@ impl GpuSolver {
         }
         mark(&mut encoder, 3);
         self.viscous.0.record(&mut encoder, &self.viscous.1, st);
-        // Timed with the viscous stage: both make v*.
+        // Timed with the viscous stage: all of them make v*.
         if let Some(w) = &self.wall_force {
             w.record(&mut encoder);
+        }
+        if let Some(f) = &self.fringe {
+            f.record(&mut encoder);
         }
         mark(&mut encoder, 4);
         self.divergence

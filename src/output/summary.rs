@@ -34,6 +34,8 @@ pub struct Summary {
     pub kinetic_energy_j_per_m: f64,
     /// Relative change of kinetic energy over the last steady-state window.
     pub steady_change: Option<f64>,
+    /// Cylinder: the change of the wake length over that window, D.
+    pub steady_wake_change: Option<f64>,
     pub errors: Option<serde_json::Value>,
     /// Cylinder: Re_D = U D / nu with U the fluid's mean velocity.
     pub re_d: Option<f64>,

@@ -54,6 +54,21 @@ pub struct DriveSection {
     pub mean_velocity: f64,
     /// The controller's response time, s.
     pub response_time: f64,
+    /// A fringe region that restores the uniform stream (`[drive.fringe]`).
+    #[serde(default)]
+    pub fringe: Option<FringeSection>,
+}
+
+/// A band across the flow where the velocity relaxes towards the drive's mean velocity
+/// (sph::fringe).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FringeSection {
+    /// Where the band starts and ends along x, m.
+    pub start: f64,
+    pub end: f64,
+    /// The peak relaxation rate, 1/s.
+    pub rate: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -206,6 +221,9 @@ fn one() -> f64 {
 fn default_shifting() -> f64 {
     2.0
 }
+fn default_shifting_wall_distance() -> f64 {
+    0.5
+}
 fn default_softening() -> f64 {
     crate::sph::operators::ETA_OVER_H
 }
@@ -225,6 +243,13 @@ pub struct SphSection {
     /// Particle shifting coefficient A (Lind et al. 2012); 0 turns shifting off.
     #[serde(default = "default_shifting")]
     pub shifting: f64,
+    /// The least distance from a wall tangent a shift leaves a particle at, in particle
+    /// spacings (0 lets shifts take particles onto the walls).
+    #[serde(default = "default_shifting_wall_distance")]
+    pub shifting_wall_distance: f64,
+    /// Carry the velocity to the shifted position, v += (grad v) dr (Lind et al. 2012).
+    #[serde(default = "yes")]
+    pub shifting_velocity_correction: bool,
     /// eta / h in the Laplacian's 1 / (r^2 + eta^2) (Morris et al. 1997 use 0.1).
     #[serde(default = "default_softening")]
     pub laplacian_softening: f64,
@@ -237,6 +262,8 @@ impl Default for SphSection {
             h_over_dx: 1.0,
             wall_treatment: default_wall_treatment(),
             shifting: default_shifting(),
+            shifting_wall_distance: default_shifting_wall_distance(),
+            shifting_velocity_correction: true,
             laplacian_softening: default_softening(),
         }
     }
@@ -256,6 +283,9 @@ pub struct TimeSection {
     pub steady_tolerance: Option<f64>,
     /// Simulated time between steady-state checks, s (default: one convective time L/U).
     pub steady_window: Option<f64>,
+    /// A cylinder run (`validation.reference = "cylinder"`) is steady only when its wake
+    /// length also changed by less than this, in diameters, over one window (default 0.01).
+    pub steady_wake_tolerance: Option<f64>,
     /// Factor of the advective limit dt <= cfl h / max|v| (seed Eq. 15: 0.25).
     #[serde(default = "default_cfl")]
     pub cfl: f64,

@@ -11,6 +11,7 @@ pub mod geometry;
 use crate::sph::boundary::WallCondition;
 use crate::sph::domain::Domain;
 use crate::sph::drive::FlowDrive;
+use crate::sph::fringe::Fringe;
 use crate::sph::kernel::Kernel;
 use crate::validate::exact::ExactSolution;
 use case::{CaseFile, ReferenceData, ShapeKind, SideCondition, WallTreatment};
@@ -35,6 +36,8 @@ pub struct TimeSpec {
     pub end: f64,
     pub steady_tolerance: Option<f64>,
     pub steady_window: f64,
+    /// In diameters per window (cylinder runs).
+    pub steady_wake_tolerance: f64,
     pub cfl: f64,
     pub dt_max: f64,
     pub fixed_dt: Option<f64>,
@@ -52,6 +55,9 @@ pub struct Scene {
     /// The flow drive: target mean velocity along x and response time, where the case has
     /// `[drive]`; the body force's x component is then the controller's starting value.
     pub drive: Option<FlowDrive>,
+    /// The fringe region that restores the drive's stream, where the case has
+    /// `[drive.fringe]`.
+    pub fringe: Option<Fringe>,
     pub domain: Domain,
     /// The domain's sides and the extra walls, as shapes with their conditions.
     pub walls: Vec<Wall>,
@@ -59,6 +65,9 @@ pub struct Scene {
     pub kernel: Kernel,
     pub wall_treatment: WallTreatment,
     pub shifting: f64,
+    /// The least distance from a wall tangent a shift leaves a particle at, m.
+    pub shifting_wall_distance: f64,
+    pub shifting_velocity_correction: bool,
     pub time: TimeSpec,
     pub tolerance: f64,
     pub max_iterations: u32,
@@ -110,7 +119,7 @@ impl Scene {
         let dt = match t.fixed_dt {
             Some(dt) => dt,
             None => {
-                crate::sph::timestep::time_step(
+                let dt = crate::sph::timestep::time_step(
                     t.cfl,
                     self.kernel.h,
                     max_speed,
@@ -118,7 +127,8 @@ impl Scene {
                     self.body_force.length(),
                     t.dt_max,
                 )
-                .0
+                .0;
+                self.fringe.map_or(dt, |f| dt.min(f.dt_limit()))
             }
         };
         // Land on the next sample time (the end time is the last one).
@@ -343,6 +353,15 @@ impl Scene {
                 format!(
                     "expected a non-negative shifting coefficient (0 turns it off), found {}",
                     case.sph.shifting
+                ),
+            ));
+        }
+        let wall_distance = case.sph.shifting_wall_distance;
+        if !(wall_distance.is_finite() && (0.0..=1.0).contains(&wall_distance)) {
+            return Err(err(
+                "sph.shifting_wall_distance",
+                format!(
+                    "expected a distance in particle spacings in [0, 1] (0 lets shifts take particles onto the walls), found {wall_distance}"
                 ),
             ));
         }
@@ -654,6 +673,32 @@ impl Scene {
                 })
             }
         };
+        let fringe = match case
+            .drive
+            .as_ref()
+            .and_then(|d| d.fringe.as_ref().zip(drive))
+        {
+            None => None,
+            Some((f, d)) => {
+                let (lo, hi) = (domain.min.x, domain.max.x);
+                let inside = |v: f64| v.is_finite() && v >= lo && v <= hi;
+                if !inside(f.start) || !inside(f.end) || f.start >= f.end {
+                    return Err(err(
+                        "drive.fringe",
+                        format!(
+                            "expected start < end inside the domain's x range [{lo}, {hi}] m, found start = {} and end = {}",
+                            f.start, f.end
+                        ),
+                    ));
+                }
+                Some(Fringe {
+                    start: f.start,
+                    end: f.end,
+                    rate: positive("drive.fringe.rate", f.rate)?,
+                    velocity: DVec2::new(d.target, 0.0),
+                })
+            }
+        };
         let mut sample_times: Vec<f64> = Vec::new();
         if let Some(v) = &case.validation {
             if !v.times.is_empty() && !matches!(reference, Some(Reference::Exact(_))) {
@@ -687,16 +732,23 @@ impl Scene {
             viscosity,
             body_force,
             drive,
+            fringe,
             domain,
             walls,
             dx,
             kernel,
             wall_treatment: case.sph.wall_treatment,
             shifting: case.sph.shifting,
+            shifting_wall_distance: case.sph.shifting_wall_distance * dx,
+            shifting_velocity_correction: case.sph.shifting_velocity_correction,
             time: TimeSpec {
                 end,
                 steady_tolerance: t.steady_tolerance,
                 steady_window,
+                steady_wake_tolerance: match t.steady_wake_tolerance {
+                    Some(v) => positive("time.steady_wake_tolerance", v)?,
+                    None => 0.01,
+                },
                 cfl,
                 dt_max,
                 fixed_dt: t.fixed_dt,

@@ -1,6 +1,7 @@
 //! Flow past a cylinder (seed §4): Re_D from the fluid's mean velocity, the wake length
-//! along the centre line behind the cylinder, and the drag from the pressure and viscous
-//! forces that the cylinder's wall particles and their ghosts exert on the fluid.
+//! along the centre line behind the cylinder, and the drag from the momentum balance (and,
+//! as a check, from the pressure and viscous forces that the cylinder's wall particles and
+//! their ghosts exert on the fluid).
 
 use crate::cpu::stages::Neighbourhood;
 use crate::cpu::{CpuSolver, StepError};
@@ -18,17 +19,23 @@ pub struct CylinderResult {
     /// The seed's Re = U D / (2 nu), on the radius.
     pub re_seed: f64,
     pub mean_velocity: f64,
+    /// u / U on the centre line 5 D ahead of the cylinder's centre: about 0.99 in a
+    /// uniform stream (potential flow), far less where the cylinder meets its own wake.
+    pub approach_velocity_over_u: f64,
     /// From the rear of the cylinder to where u_x on the centre line turns positive again,
     /// over D (0 without a recirculation).
     pub wake_length_over_d: f64,
-    /// 2 F_x / (rho U^2 D) with F the pressure and viscous force on the cylinder.
+    /// 2 F_x / (rho U^2 D) from the momentum balance: F the body force times the fluid
+    /// mass plus the fringe region's forcing (exact at steady state, since the free-slip
+    /// walls take no force along x). The drag to trust.
     pub drag_coefficient: f64,
+    /// The fringe region's share of it.
+    pub drag_coefficient_fringe: f64,
+    /// The same from the pressure and viscous forces over the cylinder's particles and
+    /// ghosts, and those two parts.
+    pub drag_coefficient_surface: f64,
     pub drag_coefficient_pressure: f64,
     pub drag_coefficient_viscous: f64,
-    /// The same from the momentum balance, 2 f M / (rho U^2 D) with f the body force and M
-    /// the fluid mass per metre: equal to the surface value at steady state, since the
-    /// free-slip walls take no force along x.
-    pub drag_coefficient_momentum: f64,
     /// The centre line behind the cylinder: (x - x_rear) / D, u / U, p / (rho U^2).
     #[serde(skip)]
     pub wake_line: Vec<[f64; 3]>,
@@ -49,31 +56,11 @@ pub fn analyse(
     let nu = scene.nu();
     let q = (0.5 * rho * u * u * diameter).max(f64::MIN_POSITIVE);
 
-    // The centre line from the rear to the end of the period, at D / 40.
-    let rear = center.x + radius;
-    let length = scene.domain.size().x - diameter;
-    let step = diameter / 40.0;
-    let count = (length / step) as usize;
-    let points: Vec<DVec2> = (1..=count)
-        .map(|k| {
-            scene
-                .domain
-                .wrap(DVec2::new(rear + k as f64 * step, center.y))
-        })
-        .collect();
-    let fields = sample::sample(p, scene, &points);
-    let wake_line: Vec<[f64; 3]> = fields
-        .iter()
-        .enumerate()
-        .map(|(k, (v, pr))| {
-            [
-                (k + 1) as f64 * step / diameter,
-                v.x / u,
-                pr / (rho * u * u),
-            ]
-        })
-        .collect();
-    let wake = wake_end(&wake_line, scene.dx / diameter, 0.5 * length / diameter);
+    let (wake_line, wake) = centre_line(p, scene, center, diameter);
+    let ahead = scene
+        .domain
+        .wrap(DVec2::new(center.x - 5.0 * diameter, center.y));
+    let approach = sample::sample(p, scene, &[ahead])[0].0.x / u;
 
     // Forces from the cylinder's wall particles (those on the circle) and their ghosts.
     let on_circle: Vec<bool> = (0..p.len())
@@ -130,17 +117,62 @@ pub fn analyse(
         viscous_force -= p.mass[i] * (nu * lap);
     }
     let fluid_mass: f64 = p.mass[..p.n_fluid].iter().sum();
+    let fringe_force: f64 = match scene.fringe {
+        Some(f) => (0..p.n_fluid)
+            .map(|i| p.mass[i] * f.acceleration(p.position[i], p.velocity[i]).x)
+            .sum(),
+        None => 0.0,
+    };
     Ok(CylinderResult {
         re_d: u * diameter / nu,
         re_seed: u * diameter / (2.0 * nu),
         mean_velocity: u,
+        approach_velocity_over_u: approach,
         wake_length_over_d: wake,
-        drag_coefficient: (pressure_force.x + viscous_force.x) / q,
+        drag_coefficient: (force.x * fluid_mass + fringe_force) / q,
+        drag_coefficient_fringe: fringe_force / q,
+        drag_coefficient_surface: (pressure_force.x + viscous_force.x) / q,
         drag_coefficient_pressure: pressure_force.x / q,
         drag_coefficient_viscous: viscous_force.x / q,
-        drag_coefficient_momentum: force.x * fluid_mass / q,
         wake_line,
     })
+}
+
+/// The centre line behind the cylinder from its rear to the end of the period, at D / 40
+/// ((x - x_rear) / D, u / U, p / (rho U^2), U the mean velocity), and the wake length
+/// along it, over D.
+pub fn centre_line(
+    p: &Particles,
+    scene: &Scene,
+    center: DVec2,
+    diameter: f64,
+) -> (Vec<[f64; 3]>, f64) {
+    let rho = scene.density;
+    let u = p.mean_velocity().x;
+    let rear = center.x + 0.5 * diameter;
+    let length = scene.domain.size().x - diameter;
+    let step = diameter / 40.0;
+    let count = (length / step) as usize;
+    let points: Vec<DVec2> = (1..=count)
+        .map(|k| {
+            scene
+                .domain
+                .wrap(DVec2::new(rear + k as f64 * step, center.y))
+        })
+        .collect();
+    let line: Vec<[f64; 3]> = sample::sample(p, scene, &points)
+        .iter()
+        .enumerate()
+        .map(|(k, (v, pr))| {
+            [
+                (k + 1) as f64 * step / diameter,
+                v.x / u,
+                pr / (rho * u * u),
+            ]
+        })
+        .collect();
+    let wake = wake_end(&line, scene.dx / diameter, 0.5 * length / diameter);
+    (line, wake)
 }
 
 /// Where the recirculation on a centre line [(x - x_rear) / D, u / U, ..] ends: the first
@@ -199,9 +231,11 @@ pub struct CylinderRow {
     pub wake_length_over_d: f64,
     /// The literature's wake lengths at this Re_D (target Re, rounded), "value (source)".
     pub wake_length_literature: Vec<(f64, String)>,
+    /// From the momentum balance.
     pub drag_coefficient: f64,
-    pub drag_coefficient_momentum: f64,
+    pub drag_coefficient_surface: f64,
     pub drag_coefficient_literature: Vec<(f64, String)>,
+    pub approach_velocity_over_u: f64,
     pub steps: u64,
     pub wall_time_s: f64,
     pub particles: usize,
@@ -232,8 +266,9 @@ impl CylinderRow {
             wake_length_over_d: num("/wake_length_over_d")?,
             wake_length_literature: lit("wake_length_over_d"),
             drag_coefficient: num("/drag_coefficient")?,
-            drag_coefficient_momentum: num("/cylinder/drag_coefficient_momentum")?,
+            drag_coefficient_surface: num("/cylinder/drag_coefficient_surface")?,
             drag_coefficient_literature: lit("drag_coefficient"),
+            approach_velocity_over_u: num("/cylinder/approach_velocity_over_u")?,
             steps: num("/steps")? as u64,
             wall_time_s: num("/wall_time_s")?,
             particles: num("/particles")? as usize,
@@ -256,15 +291,16 @@ pub fn format_table(rows: &[CylinderRow]) -> String {
         }
     };
     let mut s = String::from(
-        "  Re_D    L/D    C_D  C_D(mom)  steps  wall (s)  status     literature L/D | C_D\n",
+        "  Re_D    L/D    C_D  C_D(surf)  u_ahead/U  steps  wall (s)  status     literature L/D | C_D\n",
     );
     for r in rows {
         s += &format!(
-            "{:>6.2} {:>6.3} {:>6.3} {:>9.3} {:>6} {:>9.0}  {:<9}  {} | {}\n",
+            "{:>6.2} {:>6.3} {:>6.3} {:>10.3} {:>10.3} {:>6} {:>9.0}  {:<9}  {} | {}\n",
             r.re_d,
             r.wake_length_over_d,
             r.drag_coefficient,
-            r.drag_coefficient_momentum,
+            r.drag_coefficient_surface,
+            r.approach_velocity_over_u,
             r.steps,
             r.wall_time_s,
             r.status,
@@ -312,8 +348,9 @@ pub fn sweep(
                 r.wake_length_over_d,
                 first(&r.wake_length_literature),
                 r.drag_coefficient,
-                r.drag_coefficient_momentum,
+                r.drag_coefficient_surface,
                 first(&r.drag_coefficient_literature),
+                r.approach_velocity_over_u,
                 r.steps as f64,
                 r.wall_time_s,
                 r.particles as f64,
@@ -322,14 +359,15 @@ pub fn sweep(
         .collect();
     crate::output::csv::write_table(
         &out.join("cylinder.csv"),
-        "Flow past a cylinder: wake length and drag against Dennis & Chang (1970) (the first literature value at the case's Re_D; all of them in cylinder.json); empty where there is none",
+        "Flow past a cylinder: wake length and drag (momentum balance; surface forces as a check) against Dennis & Chang (1970) (the first literature value at the case's Re_D; all of them in cylinder.json; empty where there is none), and u / U 5 D ahead of the cylinder",
         &[
             "re_d",
             "wake_length_over_d",
             "wake_length_over_d_dennis_chang",
             "drag_coefficient",
-            "drag_coefficient_momentum",
+            "drag_coefficient_surface",
             "drag_coefficient_dennis_chang",
+            "approach_velocity_over_u",
             "steps",
             "wall_time_s",
             "particles",

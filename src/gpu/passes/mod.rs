@@ -1,6 +1,7 @@
 //! One struct per shader. A pass owns its pipeline and an explicit bind group layout and
 //! records into the caller's encoder; the stepper decides when to submit.
 
+mod fringe;
 mod ghosts;
 mod motion;
 mod neighbours;
@@ -9,6 +10,7 @@ mod ppe;
 mod reorder;
 mod wall_force;
 
+pub use fringe::FringePass;
 pub use ghosts::MbtGhosts;
 pub use motion::{Advection, MaxSpeed, MeanVelocity, ShiftParams, Shifting};
 pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};

@@ -158,7 +158,12 @@ impl MeanVelocity {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct ShiftParams {
     pub coefficient: f32,
-    pub pad: [f32; 3],
+    /// In the device's length unit.
+    pub wall_distance: f32,
+    /// The particle spacing, in the device's length unit.
+    pub spacing: f32,
+    /// 1 to carry the velocity to the shifted position, 0 not to.
+    pub velocity_correction: f32,
 }
 
 /// Shifting from `v_star` (projected) into `velocity` and `shift`; `max_speed` must hold
@@ -173,7 +178,8 @@ impl Shifting {
         ctx: &GpuContext,
         kernel: KernelKind,
         s: &GpuState,
-        coefficient: f64,
+        params: crate::cpu::stages::ShiftParams,
+        length: f64,
         max_speed: &wgpu::Buffer,
     ) -> Shifting {
         use Binding::*;
@@ -196,12 +202,14 @@ impl Shifting {
         )
         .pop()
         .expect("entry");
-        let params = buffers::uniform(
+        let uniform = buffers::uniform(
             ctx,
             "shift params",
             &ShiftParams {
-                coefficient: coefficient as f32,
-                pad: [0.0; 3],
+                coefficient: params.coefficient as f32,
+                wall_distance: (params.wall_distance / length) as f32,
+                spacing: (params.spacing / length) as f32,
+                velocity_correction: if params.velocity_correction { 1.0 } else { 0.0 },
             },
         );
         let bind = bind_group(
@@ -210,7 +218,7 @@ impl Shifting {
             &layout,
             &[
                 &s.params,
-                &params,
+                &uniform,
                 &s.position,
                 &s.volume,
                 &s.walls,
