@@ -1,5 +1,6 @@
 //! The GPU stepper (f32, every stage on the device) follows the CPU reference (f64): from
-//! the same state, five steps agree to f32 round-off; a whole coarse cavity run of 300
+//! the same state, five steps agree to f32 round-off, in the cavity and in the driven
+//! cylinder flow with its fringe region; a whole coarse cavity run of 300
 //! steps from rest gives the same steps and times and errors against Ghia within 0.005 of
 //! each other. (Particle by particle the two runs part by about 1 % of the lid speed over
 //! 300 steps: f32 round-off breaks the symmetry of the initial lattice sooner than f64
@@ -56,6 +57,36 @@ fn five_steps_from_one_state_agree_to_round_off() {
         dv < 1e-5 && dr < 1e-4 && dp < 1e-4,
         "dv {dv}, dr {dr}, dp {dp}"
     );
+}
+
+#[test]
+fn five_cylinder_steps_with_drive_and_fringe_agree() {
+    if common::gpu("five_cylinder_steps_with_drive_and_fringe_agree").is_none() {
+        return;
+    }
+    let path = common::repo().join("cases/cylinder-re20.toml");
+    let scene = tangent::Scene::load(&path, &["resolution.particles=55".to_string()]).unwrap();
+    let mut cpu = CpuSolver::new(scene.clone());
+    for _ in 0..20 {
+        cpu.step().unwrap();
+    }
+    let state = cpu.solver_state().unwrap();
+    assert!(state.drive_integral.is_some());
+    let mut gpu = GpuSolver::resume(scene.clone(), state, &AdapterChoice::Best).unwrap();
+    for _ in 0..5 {
+        let (c, g) = (cpu.step().unwrap(), gpu.step().unwrap());
+        assert!((c.dt / g.dt - 1.0).abs() < 1e-6, "dt {} vs {}", c.dt, g.dt);
+    }
+    let p = gpu.download().unwrap();
+    let q = &cpu.particles;
+    let n = q.n_fluid;
+    let dv = (0..n)
+        .map(|i| (p.velocity[i] - q.velocity[i]).length())
+        .fold(0.0, f64::max)
+        / scene.speed_scale;
+    let force = (gpu.force.x / cpu.force.x - 1.0).abs();
+    eprintln!("five cylinder steps: max |dv| {dv:.1e} U, body force {force:.1e} apart");
+    assert!(dv < 1e-4 && force < 1e-4, "dv {dv}, force {force}");
 }
 
 #[test]
