@@ -1,7 +1,7 @@
 //! The lid-driven cavity at Re = 100 on a coarse 41 x 41 lattice reaches Ghia et al.
 //! (1982) within 0.03 of the lid speed on both centre lines, with no wall crossing and a
-//! converged pressure solve in every step; with the ghosts turned off the same acceptance
-//! fails.
+//! converged pressure solve in every step; with the ghosts and shifting's wall distance
+//! turned off, particles cross the walls.
 
 mod common;
 
@@ -46,11 +46,15 @@ fn mbt_cavity_is_within_the_bound() {
 #[test]
 fn without_ghosts_particles_cross_the_walls() {
     // The truncated kernel lets the lid drag particles through it within a few hundred
-    // steps (measured: the first at step 14); MBT has none in the whole run above.
+    // steps (measured: 11 442 crossings in 300 steps); MBT has none in the whole run
+    // above. Shifting's wall distance alone keeps them off the walls (measured: the
+    // truncated kernel then reaches steady state 0.022 U from Ghia in u and 0.013 in v,
+    // MBT 0.018 and 0.009), so it is off here to show what the ghosts hold.
     let scene = common::cavity(&[
         "resolution.particles=41",
         "output.vtk=false",
         "sph.wall_treatment=none",
+        "sph.shifting_wall_distance=0",
     ]);
     let mut solver = CpuSolver::new(scene);
     let opts = options("cavity41-none", Some(300));
