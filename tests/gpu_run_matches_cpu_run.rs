@@ -13,6 +13,13 @@ use tangent::gpu::AdapterChoice;
 use tangent::gpu::solver::GpuSolver;
 use tangent::run::{Backend, RunOptions, run};
 
+/// max |v_gpu - v_cpu| over the fluid particles, m/s.
+fn largest_velocity_difference(gpu: &tangent::Particles, cpu: &tangent::Particles) -> f64 {
+    (0..cpu.n_fluid)
+        .map(|i| (gpu.velocity[i] - cpu.velocity[i]).length())
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn five_steps_from_one_state_agree_to_round_off() {
     if common::gpu("five_steps_from_one_state_agree_to_round_off").is_none() {
@@ -37,10 +44,7 @@ fn five_steps_from_one_state_agree_to_round_off() {
     let p = gpu.download().unwrap();
     let q = &cpu.particles;
     let n = q.n_fluid;
-    let dv = (0..n)
-        .map(|i| (p.velocity[i] - q.velocity[i]).length())
-        .fold(0.0, f64::max)
-        / scene.speed_scale;
+    let dv = largest_velocity_difference(p, q) / scene.speed_scale;
     let dr = (0..n)
         .map(|i| (p.position[i] - q.position[i]).length())
         .fold(0.0, f64::max)
@@ -78,12 +82,7 @@ fn five_cylinder_steps_with_drive_and_fringe_agree() {
         assert!((c.dt / g.dt - 1.0).abs() < 1e-6, "dt {} vs {}", c.dt, g.dt);
     }
     let p = gpu.download().unwrap();
-    let q = &cpu.particles;
-    let n = q.n_fluid;
-    let dv = (0..n)
-        .map(|i| (p.velocity[i] - q.velocity[i]).length())
-        .fold(0.0, f64::max)
-        / scene.speed_scale;
+    let dv = largest_velocity_difference(p, &cpu.particles) / scene.speed_scale;
     let force = (gpu.force.x / cpu.force.x - 1.0).abs();
     eprintln!("five cylinder steps: max |dv| {dv:.1e} U, body force {force:.1e} apart");
     assert!(dv < 1e-4 && force < 1e-4, "dv {dv}, force {force}");

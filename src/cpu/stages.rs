@@ -297,25 +297,22 @@ pub fn shifting(
             // judges: that one's tangent, then, in a corner, the first facing another way
             // (over 60 degrees apart). Round a convex wall the nearest tangent is the one
             // that matters; the others cut in towards i.
-            let mut over: Vec<(bool, f64, usize, DVec2, DVec2)> = nb
-                .real(i)
-                .filter(|(j, _, _)| !p.is_fluid(*j))
-                .filter_map(|(j, r, _)| {
-                    let n = p.wall_normal[j - p.n_fluid];
-                    let along = r.dot(n);
-                    (along > 0.0 && (r - along * n).length() < spacing).then_some((
-                        p.wall_corner[j - p.n_fluid],
-                        r.length_squared(),
-                        j,
-                        r,
-                        n,
-                    ))
-                })
-                .collect();
-            over.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-            if let Some(&(_, _, _, r, n)) = over.first() {
+            // (r, n) of the first wall particle i stands over, among those `facing` admits.
+            let first_over = |facing: &dyn Fn(DVec2) -> bool| {
+                nb.real(i)
+                    .filter(|(j, _, _)| !p.is_fluid(*j))
+                    .filter_map(|(j, r, _)| {
+                        let n = p.wall_normal[j - p.n_fluid];
+                        let along = r.dot(n);
+                        (along > 0.0 && (r - along * n).length() < spacing && facing(n))
+                            .then_some((p.wall_corner[j - p.n_fluid], r.length_squared(), j, r, n))
+                    })
+                    .min_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)))
+                    .map(|(_, _, _, r, n)| (r, n))
+            };
+            if let Some((r, n)) = first_over(&|_| true) {
                 dr += (wall_distance - (r + dr).dot(n)).max(0.0) * n;
-                if let Some(&(_, _, _, r2, n2)) = over.iter().find(|o| o.4.dot(n) < 0.5) {
+                if let Some((r2, n2)) = first_over(&|m: DVec2| m.dot(n) < 0.5) {
                     dr += (wall_distance - (r2 + dr).dot(n2)).max(0.0) * n2;
                 }
             }
