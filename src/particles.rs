@@ -131,6 +131,13 @@ impl Particles {
         }
     }
 
+    /// Momentum of the fluid, kg m/s per metre of depth.
+    pub fn momentum(&self) -> DVec2 {
+        (0..self.n_fluid)
+            .map(|i| self.mass[i] * self.velocity[i])
+            .sum()
+    }
+
     /// Kinetic energy of the fluid, J per metre of depth.
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.n_fluid)

@@ -44,6 +44,9 @@ pub trait Backend {
     fn particles(&mut self) -> Result<&Particles, StepError>;
     /// The flow drive's integral term, where the plan has a drive.
     fn drive_integral(&self) -> Option<f64>;
+    /// The x-force the flow drive and the fringe put into the fluid in the last step, N/m,
+    /// where the plan has a drive.
+    fn forcing(&self) -> Option<f64>;
     /// What a checkpoint holds of the backend.
     fn solver_state(&mut self) -> Result<SolverState, StepError> {
         Ok(SolverState {
@@ -79,6 +82,9 @@ impl Backend for CpuSolver {
     }
     fn drive_integral(&self) -> Option<f64> {
         CpuSolver::drive_integral(self)
+    }
+    fn forcing(&self) -> Option<f64> {
+        self.forcing
     }
 }
 
@@ -119,6 +125,9 @@ impl Backend for crate::gpu::solver::GpuSolver {
     }
     fn drive_integral(&self) -> Option<f64> {
         crate::gpu::solver::GpuSolver::drive_integral(self)
+    }
+    fn forcing(&self) -> Option<f64> {
+        self.forcing
     }
 }
 
@@ -264,6 +273,43 @@ pub struct RunState {
     pub diagnostics: RunDiagnostics,
     /// Wall time of the earlier legs of a resumed run, s.
     pub wall_time_s: f64,
+    /// The drag's momentum balance over the current steady-state window (absent from
+    /// checkpoints written before it: such a run's first window starts where it resumes).
+    #[serde(default)]
+    pub drag_window: DragWindow,
+}
+
+/// The drag on the obstacles averaged over a steady-state window from the fluid's momentum
+/// balance, M dU_b/dt = F_drive + F_fringe - drag: the impulse the drive and the fringe
+/// put in over the window, less the change in the fluid's momentum, over the window's
+/// length. Exact for any window, where the last step's forcing alone swings with the
+/// drive's correction of U_b.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct DragWindow {
+    /// The window's start: (time, s; the fluid's x-momentum, kg/s per m).
+    pub start: Option<(f64, f64)>,
+    /// The forcing's impulse since the start, N s/m.
+    pub impulse: f64,
+    /// The last complete window: (start, end, s; mean drag, N/m).
+    pub last: Option<(f64, f64, f64)>,
+}
+
+impl DragWindow {
+    fn add(&mut self, forcing: f64, dt: f64) {
+        self.impulse += forcing * dt;
+    }
+
+    /// Closes the window at time `t` with the fluid's momentum `momentum` and opens the
+    /// next.
+    fn close(&mut self, t: f64, momentum: f64) {
+        if let Some((t0, m0)) = self.start
+            && t > t0
+        {
+            self.last = Some((t0, t, (self.impulse - (momentum - m0)) / (t - t0)));
+        }
+        self.start = Some((t, momentum));
+        self.impulse = 0.0;
+    }
 }
 
 impl RunState {
@@ -363,6 +409,12 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
                 .push(exact::compare(backend.particles()?, e, 0.0));
         }
     }
+    // A run from a checkpoint written before the drag window opens its first window here.
+    if matches!(scene.reference, Some(Reference::Cylinder { .. })) && st.drag_window.start.is_none()
+    {
+        let momentum = backend.particles()?.momentum().x;
+        st.drag_window.start = Some((backend.time(), momentum));
+    }
     let checkpoint = |backend: &mut dyn Backend, st: &RunState| -> Result<(), RunError> {
         let state = backend.solver_state()?;
         let mut st = st.clone();
@@ -415,6 +467,9 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             st.ppe_unconverged_steps += 1;
         }
         st.wall_crossings += report.wall_crossings as u64;
+        if let Some(f) = backend.forcing() {
+            st.drag_window.add(f, report.dt);
+        }
         // The first crossing is reported at once, later ones once per output interval.
         if report.wall_crossings > 0
             && (st.crossings_reported == 0 || backend.time() >= st.next_crossing_report)
@@ -480,6 +535,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             && t >= st.next_check * (1.0 - 1e-9)
         {
             st.next_check += scene.time.steady_window;
+            let has_forcing = backend.forcing().is_some();
             let p = backend.particles()?;
             let e = p.kinetic_energy();
             if let Some(prev) = st.last_energy {
@@ -491,6 +547,9 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             // The kinetic energy settles while a wake still meanders: a cylinder run
             // also waits for its wake length.
             if let Some(Reference::Cylinder { center, diameter }) = scene.reference {
+                if has_forcing {
+                    st.drag_window.close(t, p.momentum().x);
+                }
                 let (_, wake) = cylinder::centre_line(p, &scene, center, diameter);
                 match st.last_wake_length {
                     Some(prev) => {
@@ -610,7 +669,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             .map(|e| serde_json::to_value(e).expect("errors serialise"));
     }
     if let (Some(Reference::Cylinder { center, diameter }), None) = (scene.reference, &failure) {
-        let c = cylinder::analyse(&p, &scene, center, diameter, force)?;
+        let c = cylinder::analyse(&p, &scene, center, diameter, force, st.drag_window.last)?;
         write_cylinder_outputs(out, &scene, &p, &c)?;
         summary.re_d = Some(c.re_d);
         summary.wake_length_over_d = Some(c.wake_length_over_d);
@@ -825,4 +884,34 @@ fn progress_bar(show: bool) -> ProgressBar {
         .expect("valid template"),
     );
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DragWindow;
+
+    #[test]
+    fn the_drag_window_closes_the_momentum_balance_under_a_swinging_forcing() {
+        // M dU/dt = F(t) - D with F swinging by 50 % about D: the window's mean is D
+        // whatever the window, where any one step's F is off by up to half of it.
+        let (mass, drag, dt) = (3.0, 2.0, 1e-3);
+        let forcing = |t: f64| drag * (1.0 + 0.5 * (7.0 * t).sin());
+        let (mut t, mut u) = (0.0, 0.4);
+        let mut w = DragWindow::default();
+        w.close(t, mass * u);
+        for _ in 0..2345 {
+            let f = forcing(t);
+            w.add(f, dt);
+            u += dt * (f - drag) / mass;
+            t += dt;
+        }
+        w.close(t, mass * u);
+        let (t0, t1, mean) = w.last.expect("a closed window");
+        assert_eq!((t0, t1), (0.0, t));
+        assert!((mean - drag).abs() < 1e-12 * drag, "{mean}");
+        assert!((forcing(t) - drag).abs() > 0.1 * drag);
+        // The next window starts where this one ended, with nothing carried over.
+        assert_eq!(w.start, Some((t, mass * u)));
+        assert_eq!(w.impulse, 0.0);
+    }
 }

@@ -1,6 +1,6 @@
 //! Each GPU predictor and kernel-sum pass (`viscous`, `divergence`, `projection`,
-//! `wall_force`, `fringe`) gives what its CPU twin gives on the same disordered input,
-//! ghosts and a body force included, to f32 accuracy.
+//! `wall_force`, `fringe`, and the fringe's force, `fringe_force`) gives what its CPU twin
+//! gives on the same disordered input, ghosts and a body force included, to f32 accuracy.
 
 mod common;
 
@@ -9,9 +9,14 @@ use tangent::cpu::CpuSolver;
 use tangent::cpu::ghosts::GhostLists;
 use tangent::cpu::neighbours::NeighbourLists;
 use tangent::cpu::ppe::{assemble, pcg};
-use tangent::cpu::stages::{Neighbourhood, divergence, fringe, projection, viscous, wall_force};
+use tangent::cpu::stages::{
+    Neighbourhood, divergence, fringe, fringe_force, projection, viscous, wall_force,
+};
 use tangent::gpu::GpuContext;
-use tangent::gpu::passes::{Divergence, FringePass, Projection, Viscous, WallForcePass};
+use tangent::gpu::buffers;
+use tangent::gpu::passes::{
+    Divergence, FringeForce, FringePass, Projection, Viscous, WallForcePass,
+};
 use tangent::gpu::state::{GpuState, Scales};
 use tangent::sph::fringe::Fringe;
 
@@ -163,6 +168,19 @@ fn wall_force_matches_its_twin() {
     }
 }
 
+/// A band over the middle of the cavity, off the domain's corner, restoring a stream
+/// across the lid's flow.
+fn band_across(solver: &CpuSolver, dt: f64) -> Fringe {
+    let s = &solver.scene;
+    let (lo, hi) = (s.domain.min.x, s.domain.max.x);
+    Fringe {
+        start: lo + 0.3 * (hi - lo),
+        end: lo + 0.8 * (hi - lo),
+        rate: 3.0 / dt,
+        velocity: DVec2::new(0.5, -0.2) * s.speed_scale,
+    }
+}
+
 #[test]
 fn fringe_matches_its_twin() {
     let Some(ctx) = common::gpu("fringe_matches_its_twin") else {
@@ -170,15 +188,7 @@ fn fringe_matches_its_twin() {
     };
     let (solver, nl, gl, dt) = seeded();
     let s = &solver.scene;
-    // A band over the middle of the cavity, off the domain's corner, restoring a stream
-    // across the lid's flow.
-    let (lo, hi) = (s.domain.min.x, s.domain.max.x);
-    let band = Fringe {
-        start: lo + 0.3 * (hi - lo),
-        end: lo + 0.8 * (hi - lo),
-        rate: 3.0 / dt,
-        velocity: DVec2::new(0.5, -0.2) * s.speed_scale,
-    };
+    let band = band_across(&solver, dt);
     let cpu: Vec<DVec2> = fringe(&solver.particles, band)
         .into_iter()
         .map(|a| a * dt)
@@ -193,5 +203,31 @@ fn fringe_matches_its_twin() {
     let gpu = state.read_velocity(&ctx, &state.v_star, scales).unwrap();
     let worst = relative(&gpu, &cpu, |a, b| (a - b).length(), |b| b.length());
     eprintln!("fringe: worst difference {worst:.2e} of the largest dt a");
+    assert!(worst < 1e-4, "{worst}");
+}
+
+#[test]
+fn fringe_force_matches_its_twin() {
+    let Some(ctx) = common::gpu("fringe_force_matches_its_twin") else {
+        return;
+    };
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    let band = band_across(&solver, dt);
+    let p = &solver.particles;
+    let cpu = fringe_force(p, band);
+    // The scale of the sum's terms, so that a cancelling sum is not held to its own size.
+    let terms: f64 = (0..p.n_fluid)
+        .map(|i| (p.mass[i] * band.acceleration(p.position[i], p.velocity[i]).x).abs())
+        .sum();
+    assert!(cpu.abs() > 0.1 * terms, "{cpu} of {terms}");
+    let state = GpuState::upload(&ctx, s, p, &nl, &gl, dt).unwrap();
+    let scales = Scales::of(s);
+    let pass = FringeForce::new(&ctx, &state, band, scales).unwrap();
+    submit(&ctx, |e| pass.record(e));
+    let device: Vec<f32> = buffers::read(&ctx, pass.result(), 1).unwrap();
+    let gpu = FringeForce::si(device[0], s.density, scales);
+    let worst = (gpu - cpu).abs() / terms;
+    eprintln!("fringe force: {gpu:.6e} against {cpu:.6e} N/m ({worst:.2e} of the terms)");
     assert!(worst < 1e-4, "{worst}");
 }

@@ -86,6 +86,9 @@ impl Backend for StopAt {
     fn drive_integral(&self) -> Option<f64> {
         self.inner.drive_integral()
     }
+    fn forcing(&self) -> Option<f64> {
+        self.inner.forcing()
+    }
     fn solver_state(&mut self) -> Result<SolverState, StepError> {
         self.inner.solver_state()
     }
@@ -285,6 +288,13 @@ fn flow_drive_resumes_bit_identical() {
     let (_, _, pa) = state(&scene, &full);
     let (_, _, pb) = state(&scene, &part);
     assert_bitwise_equal(&pa, &pb);
+    // The drag's window goes on across the checkpoint: the same start and impulse.
+    let window = |dir: &Path| checkpoint::read(dir).expect("a checkpoint").run.drag_window;
+    let (wa, wb) = (window(&full), window(&part));
+    assert_eq!(wa.start, Some((0.0, 0.0)), "the window opens at the start");
+    assert_eq!(wa.start, wb.start);
+    assert_eq!(wa.impulse.to_bits(), wb.impulse.to_bits());
+    assert!(wa.impulse > 0.0, "the drive's impulse is counted");
 }
 
 /// `tangent run` of the 31-across cavity to step 300, checkpointing every 5 s, into `out`.

@@ -61,6 +61,9 @@ pub struct CpuSolver {
     drive: Option<FlowDrive>,
     /// The body force of the last step, m/s^2.
     pub force: DVec2,
+    /// The x-force the flow drive and the fringe put into the fluid in the last step, N/m,
+    /// where the plan has a drive: the drag's momentum balance.
+    pub forcing: Option<f64>,
 }
 
 impl CpuSolver {
@@ -83,6 +86,7 @@ impl CpuSolver {
             neighbour_capacity,
             drive: scene_drive,
             force: scene_force,
+            forcing: None,
         }
     }
 
@@ -191,12 +195,18 @@ impl CpuSolver {
             }
             check(&v_star, wall.name())?;
         }
-        if let Some(f) = s.fringe.filter(|_| self.plan.has(Stage::Fringe)) {
+        let fringe = s.fringe.filter(|_| self.plan.has(Stage::Fringe));
+        if let Some(f) = fringe {
             for (v, a) in v_star.iter_mut().zip(stages::fringe(&self.particles, f)) {
                 *v += dt * a;
             }
             check(&v_star, "fringe")?;
         }
+        let forcing = self.drive.map(|_| {
+            let p = &self.particles;
+            let fluid_mass: f64 = p.mass[..p.n_fluid].iter().sum();
+            force.x * fluid_mass + fringe.map_or(0.0, |f| stages::fringe_force(p, f))
+        });
         let div = stages::divergence(&nb, &v_star);
         let system = ppe::assemble(&nb, &div, dt, rho, force);
         let mut pressure = self.particles.pressure.clone();
@@ -244,6 +254,7 @@ impl CpuSolver {
         p.pressure = pressure;
         self.time += dt;
         self.steps = step;
+        self.forcing = forcing;
         Ok(StepReport {
             dt,
             pcg,

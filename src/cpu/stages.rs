@@ -176,6 +176,14 @@ pub fn fringe(p: &Particles, fringe: Fringe) -> Vec<DVec2> {
         .collect()
 }
 
+/// The fringe's x-force on the fluid, sum m lambda (U_x - v_x), N/m: the drag's momentum
+/// balance counts it. CPU twin of `shaders/fringe_force.wgsl`.
+pub fn fringe_force(p: &Particles, fringe: Fringe) -> f64 {
+    (0..p.n_fluid)
+        .map(|i| p.mass[i] * fringe.acceleration(p.position[i], p.velocity[i]).x)
+        .sum()
+}
+
 /// div v at every fluid particle (zero at wall particles).
 pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
     let p = nb.particles;

@@ -5,8 +5,9 @@
 use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
-    Advection, Divergence, FringePass, MaxSpeed, MbtGhosts, MeanVelocity, NeighbourSearch, Pcg,
-    PcgBuffers, PcgLimits, PpeAssemble, Projection, Reorder, Shifting, Viscous, WallForcePass,
+    Advection, Divergence, FringeForce, FringePass, MaxSpeed, MbtGhosts, MeanVelocity,
+    NeighbourSearch, Pcg, PcgBuffers, PcgLimits, PpeAssemble, Projection, Reorder, Shifting,
+    Viscous, WallForcePass,
 };
 use super::state::{GpuState, Scales, Snapshot};
 use super::timing::{PROFILE_EVERY, StageClock};
@@ -59,6 +60,9 @@ pub struct GpuSolver {
     /// The rival treatments' wall repulsion, where the plan has it.
     wall_force: Option<WallForcePass>,
     fringe: Option<FringePass>,
+    /// The fringe's x-force, where the plan has a drive and a fringe (the drag's momentum
+    /// balance).
+    fringe_force: Option<FringeForce>,
     viscous: (Viscous, wgpu::BindGroup),
     divergence: (Divergence, wgpu::BindGroup),
     assemble: (PpeAssemble, wgpu::BindGroup),
@@ -74,6 +78,10 @@ pub struct GpuSolver {
     mean_velocity: f64,
     /// The body force of the last step, m/s^2.
     pub force: DVec2,
+    fluid_mass: f64,
+    /// The x-force the flow drive and the fringe put into the fluid in the last step, N/m,
+    /// where the plan has a drive.
+    pub forcing: Option<f64>,
     status: wgpu::Buffer,
     /// The state before the current step, restored when the step fails.
     snapshot: Snapshot,
@@ -171,6 +179,11 @@ impl GpuSolver {
             Some(d) => Some((d, MeanVelocity::new(&ctx, &state)?)),
             None => None,
         };
+        let fringe_force = match scene.fringe.filter(|_| fringe.is_some() && drive.is_some()) {
+            Some(f) => Some(FringeForce::new(&ctx, &state, f, scales)?),
+            None => None,
+        };
+        let fluid_mass = host.mass[..host.n_fluid].iter().sum();
         let mean_velocity = host.mean_velocity().x;
         let force = scene.body_force;
         let clock = StageClock::new(&ctx, STAGES);
@@ -188,6 +201,7 @@ impl GpuSolver {
             ghosts,
             wall_force,
             fringe,
+            fringe_force,
             viscous: (viscous, viscous_bind),
             divergence: (divergence, divergence_bind),
             assemble: (assemble, assemble_bind),
@@ -200,6 +214,8 @@ impl GpuSolver {
             drive,
             mean_velocity,
             force,
+            fluid_mass,
+            forcing: None,
             status,
             snapshot,
             host,
@@ -280,6 +296,10 @@ impl GpuSolver {
         if let Some(f) = &self.fringe {
             f.record(&mut encoder);
         }
+        // From the velocities the fringe has just read, before the projection replaces them.
+        if let Some(f) = &self.fringe_force {
+            f.record(&mut encoder);
+        }
         mark(&mut encoder, 4);
         self.divergence
             .0
@@ -342,6 +362,9 @@ impl GpuSolver {
             mean.record(&mut encoder);
             encoder.copy_buffer_to_buffer(mean.result(), 0, &self.status, 16, 12);
         }
+        if let Some(f) = &self.fringe_force {
+            encoder.copy_buffer_to_buffer(f.result(), 0, &self.status, 28, 4);
+        }
         self.ctx.queue.submit([encoder.finish()]);
         let status: Vec<u32> =
             buffers::read(&self.ctx, &self.status, 8).map_err(|e| gpu_error(step, e))?;
@@ -403,6 +426,12 @@ impl GpuSolver {
             return Err(e);
         }
         self.max_speed = max_speed;
+        self.forcing = self.drive.as_ref().map(|_| {
+            let fringe = self.fringe_force.as_ref().map_or(0.0, |_| {
+                FringeForce::si(f32::from_bits(status[7]), self.scene.density, self.scales)
+            });
+            force.x * self.fluid_mass + fringe
+        });
         let crossings = status[1] - self.crossings_seen;
         self.crossings_seen = status[1];
         self.time += dt;

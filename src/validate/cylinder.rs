@@ -3,7 +3,7 @@
 //! as a check, from the pressure and viscous forces that the cylinder's wall particles and
 //! their ghosts exert on the fluid).
 
-use crate::cpu::stages::Neighbourhood;
+use crate::cpu::stages::{self, Neighbourhood};
 use crate::cpu::{CpuSolver, StepError};
 use crate::particles::Particles;
 use crate::scene::Scene;
@@ -25,11 +25,17 @@ pub struct CylinderResult {
     /// From the rear of the cylinder to where u_x on the centre line turns positive again,
     /// over D (0 without a recirculation).
     pub wake_length_over_d: f64,
-    /// 2 F_x / (rho U^2 D) from the momentum balance: F the body force times the fluid
-    /// mass plus the fringe region's forcing (exact at steady state, since the free-slip
-    /// walls take no force along x). The drag to trust.
+    /// 2 F_x / (rho U^2 D) from the momentum balance over the last steady-state window
+    /// (the run's [`crate::run::DragWindow`]; the free-slip walls take no force along x),
+    /// or over the last step where the run closed no window. The drag to trust.
     pub drag_coefficient: f64,
-    /// The fringe region's share of it.
+    /// The window it is averaged over, s (absent: the last step's).
+    pub drag_window_s: Option<[f64; 2]>,
+    /// The momentum balance of the last step alone: the body force times the fluid mass
+    /// plus the fringe region's forcing (exact at a steady state; it swings with the
+    /// drive's correction of the mean velocity).
+    pub drag_coefficient_last_step: f64,
+    /// The fringe region's share of the last step's.
     pub drag_coefficient_fringe: f64,
     /// The same from the pressure and viscous forces over the cylinder's particles and
     /// ghosts, and those two parts.
@@ -41,14 +47,16 @@ pub struct CylinderResult {
     pub wake_line: Vec<[f64; 3]>,
 }
 
-/// Analyses a state of a cylinder scene under body force `force`; fails only where the
-/// state's neighbour lists overflow.
+/// Analyses a state of a cylinder scene under body force `force`, with the mean drag over
+/// a window (start, end, s; N/m) where the run has one; fails only where the state's
+/// neighbour lists overflow.
 pub fn analyse(
     p: &Particles,
     scene: &Scene,
     center: DVec2,
     diameter: f64,
     force: DVec2,
+    window: Option<(f64, f64, f64)>,
 ) -> Result<CylinderResult, StepError> {
     let rho = scene.density;
     let radius = 0.5 * diameter;
@@ -117,19 +125,17 @@ pub fn analyse(
         viscous_force -= p.mass[i] * (nu * lap);
     }
     let fluid_mass: f64 = p.mass[..p.n_fluid].iter().sum();
-    let fringe_force: f64 = match scene.fringe {
-        Some(f) => (0..p.n_fluid)
-            .map(|i| p.mass[i] * f.acceleration(p.position[i], p.velocity[i]).x)
-            .sum(),
-        None => 0.0,
-    };
+    let fringe_force = scene.fringe.map_or(0.0, |f| stages::fringe_force(p, f));
+    let last_step = (force.x * fluid_mass + fringe_force) / q;
     Ok(CylinderResult {
         re_d: u * diameter / nu,
         re_seed: u * diameter / (2.0 * nu),
         mean_velocity: u,
         approach_velocity_over_u: approach,
         wake_length_over_d: wake,
-        drag_coefficient: (force.x * fluid_mass + fringe_force) / q,
+        drag_coefficient: window.map_or(last_step, |(_, _, drag)| drag / q),
+        drag_window_s: window.map(|(t0, t1, _)| [t0, t1]),
+        drag_coefficient_last_step: last_step,
         drag_coefficient_fringe: fringe_force / q,
         drag_coefficient_surface: (pressure_force.x + viscous_force.x) / q,
         drag_coefficient_pressure: pressure_force.x / q,
@@ -231,8 +237,11 @@ pub struct CylinderRow {
     pub wake_length_over_d: f64,
     /// The literature's wake lengths at this Re_D (target Re, rounded), "value (source)".
     pub wake_length_literature: Vec<(f64, String)>,
-    /// From the momentum balance.
+    /// From the momentum balance (over the last window, where the run has one).
     pub drag_coefficient: f64,
+    /// From the last step's momentum balance (summaries written before the window
+    /// average hold only this, as their drag_coefficient).
+    pub drag_coefficient_last_step: f64,
     pub drag_coefficient_surface: f64,
     pub drag_coefficient_literature: Vec<(f64, String)>,
     pub approach_velocity_over_u: f64,
@@ -260,12 +269,14 @@ impl CylinderRow {
                 .map(|l| (l.value, l.source))
                 .collect()
         };
+        let drag = num("/drag_coefficient")?;
         Some(CylinderRow {
             case: text("/case"),
             re_d: num("/re_d")?,
             wake_length_over_d: num("/wake_length_over_d")?,
             wake_length_literature: lit("wake_length_over_d"),
-            drag_coefficient: num("/drag_coefficient")?,
+            drag_coefficient: drag,
+            drag_coefficient_last_step: num("/cylinder/drag_coefficient_last_step").unwrap_or(drag),
             drag_coefficient_surface: num("/cylinder/drag_coefficient_surface")?,
             drag_coefficient_literature: lit("drag_coefficient"),
             approach_velocity_over_u: num("/cylinder/approach_velocity_over_u")?,
@@ -291,14 +302,15 @@ pub fn format_table(rows: &[CylinderRow]) -> String {
         }
     };
     let mut s = String::from(
-        "  Re_D    L/D    C_D  C_D(surf)  u_ahead/U  steps  wall (s)  status     literature L/D | C_D\n",
+        "  Re_D    L/D    C_D  C_D(step)  C_D(surf)  u_ahead/U  steps  wall (s)  status     literature L/D | C_D\n",
     );
     for r in rows {
         s += &format!(
-            "{:>6.2} {:>6.3} {:>6.3} {:>10.3} {:>10.3} {:>6} {:>9.0}  {:<9}  {} | {}\n",
+            "{:>6.2} {:>6.3} {:>6.3} {:>10.3} {:>10.3} {:>10.3} {:>6} {:>9.0}  {:<9}  {} | {}\n",
             r.re_d,
             r.wake_length_over_d,
             r.drag_coefficient,
+            r.drag_coefficient_last_step,
             r.drag_coefficient_surface,
             r.approach_velocity_over_u,
             r.steps,
@@ -347,6 +359,7 @@ pub fn sweep(
                 r.wake_length_over_d,
                 first(&r.wake_length_literature),
                 r.drag_coefficient,
+                r.drag_coefficient_last_step,
                 r.drag_coefficient_surface,
                 first(&r.drag_coefficient_literature),
                 r.approach_velocity_over_u,
@@ -358,12 +371,13 @@ pub fn sweep(
         .collect();
     crate::output::csv::write_table(
         &out.join("cylinder.csv"),
-        "Flow past a cylinder: wake length and drag (momentum balance; surface forces as a check) against Dennis & Chang (1970) (the first literature value at the case's Re_D; all of them in cylinder.json; empty where there is none), and u / U 5 D ahead of the cylinder",
+        "Flow past a cylinder: wake length and drag (momentum balance over the last steady-state window, and over the last step; surface forces as a check) against Dennis & Chang (1970) (the first literature value at the case's Re_D; all of them in cylinder.json; empty where there is none), and u / U 5 D ahead of the cylinder",
         &[
             "re_d",
             "wake_length_over_d",
             "wake_length_over_d_dennis_chang",
             "drag_coefficient",
+            "drag_coefficient_last_step",
             "drag_coefficient_surface",
             "drag_coefficient_dennis_chang",
             "approach_velocity_over_u",

@@ -10,7 +10,7 @@ mod ppe;
 mod reorder;
 mod wall_force;
 
-pub use fringe::FringePass;
+pub use fringe::{FringeForce, FringePass};
 pub use ghosts::MbtGhosts;
 pub use motion::{Advection, MaxSpeed, MeanVelocity, ShiftParams, Shifting};
 pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};

@@ -4,7 +4,7 @@
 //! [`crate::cpu::stages::shifting`], [`crate::cpu::stages::advection`], the maximum in
 //! [`crate::cpu::CpuSolver::next_dt`] and [`crate::Particles::mean_velocity`].
 
-use super::{Binding, bind_group, bind_group_layout, dispatch, groups, pipelines};
+use super::{Binding, bind_group, bind_group_layout, dispatch, groups, pipelines, pipelines_with};
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::GpuState;
@@ -23,17 +23,19 @@ struct ReduceParams {
 /// one partial of `widths.0` floats per workgroup of 256, its second reduces the partials
 /// in one workgroup into a result of `widths.1` floats. Bindings: the parameters, the
 /// inputs, the partials, the result.
-struct Reduction {
+pub(super) struct Reduction {
     label: &'static str,
     partial: wgpu::ComputePipeline,
     last: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     groups: u32,
-    result: wgpu::Buffer,
+    pub(super) result: wgpu::Buffer,
 }
 
 impl Reduction {
-    fn new(
+    /// `overrides`: the shader's own `override` constants.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn new(
         ctx: &GpuContext,
         label: &'static str,
         source: &str,
@@ -41,6 +43,7 @@ impl Reduction {
         inputs: &[&wgpu::Buffer],
         n: u32,
         widths: (usize, usize),
+        overrides: &[(&str, f64)],
     ) -> Result<Reduction, GpuError> {
         let (partial_floats, result_floats) = widths;
         use Binding::*;
@@ -48,7 +51,7 @@ impl Reduction {
         kinds.extend(inputs.iter().map(|_| Read));
         kinds.extend([ReadWrite, ReadWrite]);
         let layout = bind_group_layout(ctx, label, &kinds);
-        let mut p = pipelines(
+        let mut p = pipelines_with(
             ctx,
             label,
             source,
@@ -56,6 +59,7 @@ impl Reduction {
             &entries,
             1,
             KernelKind::QuinticSpline,
+            overrides,
         );
         let last = p.pop().expect("two entry points");
         let partial = p.pop().expect("two entry points");
@@ -91,7 +95,7 @@ impl Reduction {
         })
     }
 
-    fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+    pub(super) fn record(&self, encoder: &mut wgpu::CommandEncoder) {
         dispatch(
             encoder,
             self.label,
@@ -114,6 +118,7 @@ impl MaxSpeed {
             &[velocity],
             n,
             (1, 1),
+            &[],
         )?))
     }
 
@@ -141,6 +146,7 @@ impl MeanVelocity {
             &[&s.velocity, &s.volume],
             s.n_fluid,
             (4, 3),
+            &[],
         )?))
     }
 
