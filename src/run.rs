@@ -267,6 +267,9 @@ pub struct RunState {
     pub ppe_iterations_max: u32,
     pub ppe_final_residual: f64,
     pub ppe_unconverged_steps: u64,
+    /// Steps whose two-level solve fell back to Jacobi alone.
+    #[serde(default)]
+    pub ppe_coarse_fallback_steps: u64,
     pub wall_crossings: u64,
     pub steady_change: Option<f64>,
     pub steady_wake_change: Option<f64>,
@@ -466,6 +469,18 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         if !report.pcg.converged {
             st.ppe_unconverged_steps += 1;
         }
+        if let Some(why) = &report.coarse_fallback {
+            // The first is reported at once; the count is in summary.json.
+            if st.ppe_coarse_fallback_steps == 0 {
+                bar.suspend(|| {
+                    eprintln!(
+                        "warning: step {}: solver.preconditioner = \"two-level\" fell back to Jacobi alone ({why}); later steps that do are counted in summary.json's ppe_coarse_fallback_steps",
+                        backend.steps()
+                    )
+                });
+            }
+            st.ppe_coarse_fallback_steps += 1;
+        }
         st.wall_crossings += report.wall_crossings as u64;
         if let Some(f) = backend.forcing() {
             st.drag_window.add(f, report.dt);
@@ -645,6 +660,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
     summary.ppe_iterations_max = st.ppe_iterations_max;
     summary.ppe_final_residual = st.ppe_final_residual;
     summary.ppe_unconverged_steps = st.ppe_unconverged_steps;
+    summary.ppe_coarse_fallback_steps = st.ppe_coarse_fallback_steps;
     summary.wall_crossings = st.wall_crossings;
     summary.steady_change = st.steady_change;
     summary.steady_wake_change = st.steady_wake_change;

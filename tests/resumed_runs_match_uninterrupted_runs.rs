@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::Command;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use tangent::cpu::{StepError, StepReport};
+use tangent::cpu::StepReport;
 use tangent::output::checkpoint::{self, SolverState};
 use tangent::run::{Backend, RunLimits, RunOptions, make_backend, run};
 use tangent::validate::{SweepError, SweepOptions, convergence};
@@ -51,46 +51,18 @@ fn run_to(
 }
 
 /// A backend that raises `stop` once it has taken `at` steps, as Ctrl-C would mid-run.
-struct StopAt {
+fn stop_at(
     inner: Box<dyn Backend>,
     at: u64,
     stop: Arc<AtomicBool>,
-}
-
-impl Backend for StopAt {
-    fn name(&self) -> String {
-        self.inner.name()
-    }
-    fn scene(&self) -> &Scene {
-        self.inner.scene()
-    }
-    fn body_force(&self) -> glam::DVec2 {
-        self.inner.body_force()
-    }
-    fn step(&mut self) -> Result<StepReport, StepError> {
-        let r = self.inner.step()?;
-        if self.inner.steps() >= self.at {
-            self.stop.store(true, Ordering::Relaxed);
-        }
-        Ok(r)
-    }
-    fn time(&self) -> f64 {
-        self.inner.time()
-    }
-    fn steps(&self) -> u64 {
-        self.inner.steps()
-    }
-    fn particles(&mut self) -> Result<&Particles, StepError> {
-        self.inner.particles()
-    }
-    fn drive_integral(&self) -> Option<f64> {
-        self.inner.drive_integral()
-    }
-    fn forcing(&self) -> Option<f64> {
-        self.inner.forcing()
-    }
-    fn solver_state(&mut self) -> Result<SolverState, StepError> {
-        self.inner.solver_state()
+) -> common::Tapped<impl FnMut(u64, &mut StepReport)> {
+    common::Tapped {
+        inner,
+        tap: move |steps, _: &mut StepReport| {
+            if steps >= at {
+                stop.store(true, Ordering::Relaxed);
+            }
+        },
     }
 }
 
@@ -155,11 +127,7 @@ fn a_run_stopped_by_a_limit_writes_its_outputs_and_resumes_bit_identical() {
     let a = run_to(&scene, &full, 40, false);
 
     let stop = Arc::new(AtomicBool::new(false));
-    let mut backend = StopAt {
-        inner: cpu(&scene, None),
-        at: 17,
-        stop: stop.clone(),
-    };
+    let mut backend = stop_at(cpu(&scene, None), 17, stop.clone());
     let opts = RunOptions {
         out_dir: part.clone(),
         limits: RunLimits {
@@ -233,11 +201,7 @@ fn a_sweep_stopped_by_a_limit_goes_on_with_reuse() {
     let mut starts = Vec::new();
     let mut stopping = |scene: Scene, start: Option<SolverState>| {
         starts.push(start.as_ref().map(|s| s.steps));
-        let b: Box<dyn Backend> = Box::new(StopAt {
-            inner: cpu(&scene, start),
-            at: 50,
-            stop: stop.clone(),
-        });
+        let b: Box<dyn Backend> = Box::new(stop_at(cpu(&scene, start), 50, stop.clone()));
         Ok(b)
     };
     match convergence::sweep(&case, &[10], &extra, &parts, &mut stopping, &opts) {

@@ -14,12 +14,15 @@ use crate::sph::drive::FlowDrive;
 use glam::DVec2;
 
 /// What one step did.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct StepReport {
     pub dt: f64,
     pub pcg: PcgReport,
     /// Fluid particles the wall-crossing guard put back this step.
     pub wall_crossings: usize,
+    /// Why the two-level preconditioner's coarse system could not be built this step, where
+    /// the case asks for it: the step's solve was Jacobi alone.
+    pub coarse_fallback: Option<String>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -64,6 +67,9 @@ pub struct CpuSolver {
     /// The x-force the flow drive and the fringe put into the fluid in the last step, N/m,
     /// where the plan has a drive: the drag's momentum balance.
     pub forcing: Option<f64>,
+    /// The fluid's mass, kg/m: constant, as no particle is added or removed once the run
+    /// has started.
+    fluid_mass: f64,
 }
 
 impl CpuSolver {
@@ -77,6 +83,7 @@ impl CpuSolver {
         let plan = Plan::for_scene(&scene);
         let neighbour_capacity = NeighbourLists::capacity_for(scene.kernel.support() / scene.dx);
         let (scene_drive, scene_force) = (scene.drive, scene.body_force);
+        let fluid_mass = particles.mass[..particles.n_fluid].iter().sum();
         CpuSolver {
             scene,
             plan,
@@ -87,6 +94,7 @@ impl CpuSolver {
             drive: scene_drive,
             force: scene_force,
             forcing: None,
+            fluid_mass,
         }
     }
 
@@ -203,29 +211,27 @@ impl CpuSolver {
             check(&v_star, "fringe")?;
         }
         let forcing = self.drive.map(|_| {
-            let p = &self.particles;
-            let fluid_mass: f64 = p.mass[..p.n_fluid].iter().sum();
-            force.x * fluid_mass + fringe.map_or(0.0, |f| stages::fringe_force(p, f))
+            force.x * self.fluid_mass
+                + fringe.map_or(0.0, |f| stages::fringe_force(&self.particles, f))
         });
         let div = stages::divergence(&nb, &v_star);
         let system = ppe::assemble(&nb, &div, dt, rho, force);
         let mut pressure = self.particles.pressure.clone();
         // A coarse system that cannot be factorised leaves the solve to Jacobi alone: the
-        // same answer, in more iterations.
+        // same answer, in more iterations; the report says why.
         let coarse = match s.preconditioner {
             Preconditioner::Jacobi => None,
-            Preconditioner::TwoLevel => ppe::CoarseCorrection::new(
+            Preconditioner::TwoLevel => Some(ppe::CoarseCorrection::new(
                 &system.matrix,
                 &self.particles.position,
                 ppe::AGGREGATE_SPACINGS * s.dx,
-            )
-            .ok(),
+            )),
         };
         let pcg = ppe::pcg_with(
             &system.matrix,
             &system.rhs,
             &mut pressure,
-            coarse.as_ref(),
+            coarse.as_ref().and_then(|c| c.as_ref().ok()),
             s.tolerance,
             s.max_iterations,
         );
@@ -259,6 +265,7 @@ impl CpuSolver {
             dt,
             pcg,
             wall_crossings: crossings.len(),
+            coarse_fallback: coarse.and_then(Result::err),
         })
     }
 }

@@ -440,6 +440,7 @@ impl GpuSolver {
             dt,
             pcg,
             wall_crossings: crossings as usize,
+            coarse_fallback: None,
         })
     }
 

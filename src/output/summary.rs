@@ -29,6 +29,9 @@ pub struct Summary {
     pub ppe_iterations_mean: f64,
     pub ppe_iterations_max: u32,
     pub ppe_unconverged_steps: u64,
+    /// Steps where solver.preconditioner = "two-level" could not build its coarse system
+    /// and the solve ran on Jacobi alone.
+    pub ppe_coarse_fallback_steps: u64,
     pub ppe_final_residual: f64,
     pub wall_crossings: u64,
     pub kinetic_energy_j_per_m: f64,

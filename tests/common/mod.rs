@@ -104,3 +104,47 @@ pub fn cavity_after(steps: usize, overrides: &[&str]) -> tangent::cpu::CpuSolver
     }
     solver
 }
+
+/// A backend that hands each step's report, with the steps taken, to `tap` before the run
+/// sees it: a test's way to act mid-run or to alter what a step reports.
+pub struct Tapped<F: FnMut(u64, &mut tangent::cpu::StepReport)> {
+    pub inner: Box<dyn tangent::run::Backend>,
+    pub tap: F,
+}
+
+impl<F: FnMut(u64, &mut tangent::cpu::StepReport)> tangent::run::Backend for Tapped<F> {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+    fn scene(&self) -> &Scene {
+        self.inner.scene()
+    }
+    fn body_force(&self) -> glam::DVec2 {
+        self.inner.body_force()
+    }
+    fn step(&mut self) -> Result<tangent::cpu::StepReport, tangent::cpu::StepError> {
+        let mut r = self.inner.step()?;
+        (self.tap)(self.inner.steps(), &mut r);
+        Ok(r)
+    }
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+    fn steps(&self) -> u64 {
+        self.inner.steps()
+    }
+    fn particles(&mut self) -> Result<&tangent::Particles, tangent::cpu::StepError> {
+        self.inner.particles()
+    }
+    fn drive_integral(&self) -> Option<f64> {
+        self.inner.drive_integral()
+    }
+    fn forcing(&self) -> Option<f64> {
+        self.inner.forcing()
+    }
+    fn solver_state(
+        &mut self,
+    ) -> Result<tangent::output::checkpoint::SolverState, tangent::cpu::StepError> {
+        self.inner.solver_state()
+    }
+}
