@@ -1,6 +1,7 @@
 //! Each GPU predictor and kernel-sum pass (`viscous`, `divergence`, `projection`,
-//! `wall_force`, `fringe`, and the fringe's force, `fringe_force`) gives what its CPU twin
-//! gives on the same disordered input, ghosts and a body force included, to f32 accuracy.
+//! `wall_force`, `fringe`) and each reduction (`fringe_force`, `max_speed`,
+//! `mean_velocity`) gives what its CPU twin gives on the same disordered input, ghosts and
+//! a body force included, to f32 accuracy.
 
 mod common;
 
@@ -15,7 +16,7 @@ use tangent::cpu::stages::{
 use tangent::gpu::GpuContext;
 use tangent::gpu::buffers;
 use tangent::gpu::passes::{
-    Divergence, FringeForce, FringePass, Projection, Viscous, WallForcePass,
+    Divergence, FringeForce, FringePass, MaxSpeed, MeanVelocity, Projection, Viscous, WallForcePass,
 };
 use tangent::gpu::state::{GpuState, Scales};
 use tangent::sph::fringe::Fringe;
@@ -229,5 +230,62 @@ fn fringe_force_matches_its_twin() {
     let gpu = FringeForce::si(device[0], s.density, scales);
     let worst = (gpu - cpu).abs() / terms;
     eprintln!("fringe force: {gpu:.6e} against {cpu:.6e} N/m ({worst:.2e} of the terms)");
+    assert!(worst < 1e-4, "{worst}");
+}
+
+#[test]
+fn max_speed_matches_its_twin() {
+    let Some(ctx) = common::gpu("max_speed_matches_its_twin") else {
+        return;
+    };
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    let p = &solver.particles;
+    let cpu = p.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
+    assert!(cpu > 0.0);
+    let state = GpuState::upload(&ctx, s, p, &nl, &gl, dt).unwrap();
+    let scales = Scales::of(s);
+    let pass = MaxSpeed::new(&ctx, &state.velocity, state.n_total).unwrap();
+    submit(&ctx, |e| pass.record(e));
+    let device: Vec<f32> = buffers::read(&ctx, pass.result(), 1).unwrap();
+    let gpu = device[0] as f64 * scales.speed;
+    eprintln!("max speed: {gpu:.6e} against {cpu:.6e} m/s");
+    assert!((gpu - cpu).abs() < 1e-5 * cpu, "{gpu} against {cpu}");
+
+    // One non-finite velocity anywhere reaches the host as the largest f32, which max()
+    // alone might drop.
+    let mut v = p.velocity.clone();
+    let third = v.len() / 3;
+    v[third].x = f64::NAN;
+    state.write_v_star(&ctx, &v, scales);
+    let pass = MaxSpeed::new(&ctx, &state.v_star, state.n_total).unwrap();
+    submit(&ctx, |e| pass.record(e));
+    let device: Vec<f32> = buffers::read(&ctx, pass.result(), 1).unwrap();
+    assert!(device[0] >= 0.5 * f32::MAX, "{}", device[0]);
+}
+
+#[test]
+fn mean_velocity_matches_its_twin() {
+    let Some(ctx) = common::gpu("mean_velocity_matches_its_twin") else {
+        return;
+    };
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    let p = &solver.particles;
+    let cpu = p.mean_velocity();
+    // The scale of the sum's terms: the cavity's mean velocity is a cancelling sum.
+    let (moved, volume) = (0..p.n_fluid).fold((0.0, 0.0), |(m, v), i| {
+        (m + p.volume(i) * p.velocity[i].length(), v + p.volume(i))
+    });
+    let terms = moved / volume;
+    assert!(cpu.length() > 1e-3 * terms, "{cpu} of {terms}");
+    let state = GpuState::upload(&ctx, s, p, &nl, &gl, dt).unwrap();
+    let scales = Scales::of(s);
+    let pass = MeanVelocity::new(&ctx, &state).unwrap();
+    submit(&ctx, |e| pass.record(e));
+    let device: Vec<f32> = buffers::read(&ctx, pass.result(), 3).unwrap();
+    let gpu = DVec2::new(device[0] as f64, device[1] as f64) / device[2] as f64 * scales.speed;
+    let worst = (gpu - cpu).length() / terms;
+    eprintln!("mean velocity: {gpu:?} against {cpu:?} m/s ({worst:.2e} of the terms)");
     assert!(worst < 1e-4, "{worst}");
 }

@@ -94,10 +94,9 @@ impl FringeForce {
             ctx,
             "fringe_force",
             include_str!("../../../shaders/fringe_force.wgsl"),
-            ["partial_sum", "final_sum"],
             &[&state.position, &state.velocity, &state.volume],
             state.n_fluid,
-            (1, 1),
+            1,
             &band(fringe, scales),
         )?))
     }

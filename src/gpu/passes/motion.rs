@@ -19,10 +19,9 @@ struct ReduceParams {
     pad: [u32; 2],
 }
 
-/// A two-level, fixed-order reduction shader: its first entry point reduces `n` entries to
-/// one partial of `widths.0` floats per workgroup of 256, its second reduces the partials
-/// in one workgroup into a result of `widths.1` floats. Bindings: the parameters, the
-/// inputs, the partials, the result.
+/// A two-level, fixed-order reduction: `shaders/shared/reduce.wgsl` before a shader that
+/// gives each entry's vec4 and the operation that combines them. Bindings: the parameters,
+/// the partials (one vec4 per workgroup of 256), the result, then the shader's inputs.
 pub(super) struct Reduction {
     label: &'static str,
     partial: wgpu::ComputePipeline,
@@ -39,24 +38,25 @@ impl Reduction {
         ctx: &GpuContext,
         label: &'static str,
         source: &str,
-        entries: [&str; 2],
         inputs: &[&wgpu::Buffer],
         n: u32,
-        widths: (usize, usize),
+        result_floats: usize,
         overrides: &[(&str, f64)],
     ) -> Result<Reduction, GpuError> {
-        let (partial_floats, result_floats) = widths;
         use Binding::*;
-        let mut kinds = vec![Uniform];
+        let mut kinds = vec![Uniform, ReadWrite, ReadWrite];
         kinds.extend(inputs.iter().map(|_| Read));
-        kinds.extend([ReadWrite, ReadWrite]);
         let layout = bind_group_layout(ctx, label, &kinds);
+        let source = format!(
+            "{}\n{source}",
+            include_str!("../../../shaders/shared/reduce.wgsl")
+        );
         let mut p = pipelines_with(
             ctx,
             label,
-            source,
+            &source,
             &layout,
-            &entries,
+            &["reduce_partial", "reduce_final"],
             1,
             KernelKind::QuinticSpline,
             overrides,
@@ -74,16 +74,10 @@ impl Reduction {
                 pad: [0; 2],
             },
         );
-        let partials = buffers::storage(
-            ctx,
-            label,
-            &vec![0.0f32; partial_floats * groups as usize],
-            none,
-        )?;
+        let partials = buffers::storage(ctx, label, &vec![0.0f32; 4 * groups as usize], none)?;
         let result = buffers::storage(ctx, label, &vec![0.0f32; result_floats], none)?;
-        let mut bound = vec![&params];
+        let mut bound = vec![&params, &partials, &result];
         bound.extend_from_slice(inputs);
-        bound.extend([&partials, &result]);
         let bind = bind_group(ctx, label, &layout, &bound);
         Ok(Reduction {
             label,
@@ -114,10 +108,9 @@ impl MaxSpeed {
             ctx,
             "max_speed",
             include_str!("../../../shaders/max_speed.wgsl"),
-            ["partial_max", "final_max"],
             &[velocity],
             n,
-            (1, 1),
+            1,
             &[],
         )?))
     }
@@ -142,10 +135,9 @@ impl MeanVelocity {
             ctx,
             "mean_velocity",
             include_str!("../../../shaders/mean_velocity.wgsl"),
-            ["partial_sum", "final_sum"],
             &[&s.velocity, &s.volume],
             s.n_fluid,
-            (4, 3),
+            3,
             &[],
         )?))
     }
