@@ -1,5 +1,6 @@
 //! Flow past a cylinder keeps the mirror symmetry of its set-up about y = H/2 (the fluid
-//! laid in rings round the cylinder and the lattice are both symmetric), crosses no wall,
+//! laid in rings round the cylinder and the lattice are both symmetric), by the run's
+//! own measure too (no mean cross-flow in the wake), crosses no wall,
 //! and the fluid laid round the cylinder fills the kernel to within 28 %.
 
 mod common;
@@ -8,6 +9,7 @@ use glam::DVec2;
 use tangent::Scene;
 use tangent::cpu::CpuSolver;
 use tangent::cpu::stages::Neighbourhood;
+use tangent::validate::cylinder::analyse;
 use tangent::validate::sample::sample_velocity;
 
 /// The cylinder case with `particles` across H (wall rows included).
@@ -57,8 +59,26 @@ fn the_wake_is_symmetric_about_the_centre_line() {
         "mean velocity {mean:.3e} m/s, worst asymmetry {:.2e} U",
         worst / u
     );
-    // The pressure solve's residual (1e-6) is not mirror-symmetric: measured 5.1e-5 U.
+    // The pressure solve's residual (1e-6) is not mirror-symmetric: measured 3.0e-4 U.
     assert!(worst < 5e-4 * u, "asymmetry {worst} m/s");
+    // The run's own measure of it: the mean cross-flow over the near wake.
+    let c = analyse(&solver.particles, &scene, center, 0.04, solver.force, None).unwrap();
+    let cross = c.wake_cross_flow_over_u;
+    eprintln!("wake cross-flow {cross:.2e} U");
+    assert!(cross.abs() < 2e-4, "{cross}");
+    // And it sees a wake pushed to one side: v_y = 1 % of the mean velocity on the
+    // fluid above the centre line behind the cylinder.
+    let mut pushed = solver.particles.clone();
+    for i in 0..pushed.n_fluid {
+        let r = pushed.position[i] - center;
+        if r.x > 0.0 && r.y > 0.0 && r.length() < 0.2 {
+            pushed.velocity[i].y += 0.01 * mean;
+        }
+    }
+    let c = analyse(&pushed, &scene, center, 0.04, solver.force, None).unwrap();
+    let cross = c.wake_cross_flow_over_u;
+    eprintln!("pushed: wake cross-flow {cross:.2e} U");
+    assert!(cross > 2e-3, "{cross}");
 }
 
 #[test]

@@ -42,6 +42,11 @@ pub struct CylinderResult {
     pub drag_coefficient_surface: f64,
     pub drag_coefficient_pressure: f64,
     pub drag_coefficient_viscous: f64,
+    /// The fluid's mean cross-flow v_y over the near wake (up to 5 D behind the rear and
+    /// 1 D either side of the centre line), over U: zero while the flow keeps its mirror
+    /// symmetry about the centre line (v_y is odd in y), away from zero in a wake turned
+    /// to one side or shedding, where the centre line's u alone shows little.
+    pub wake_cross_flow_over_u: f64,
     /// The centre line behind the cylinder: (x - x_rear) / D, u / U, p / (rho U^2).
     #[serde(skip)]
     pub wake_line: Vec<[f64; 3]>,
@@ -69,6 +74,7 @@ pub fn analyse(
         .domain
         .wrap(DVec2::new(center.x - 5.0 * diameter, center.y));
     let approach = sample::sample(p, scene, &[ahead])[0].0.x / u;
+    let cross_flow = wake_cross_flow(p, scene, center, diameter) / u;
 
     // Forces from the cylinder's wall particles (those on the circle) and their ghosts.
     let on_circle: Vec<bool> = (0..p.len())
@@ -140,8 +146,23 @@ pub fn analyse(
         drag_coefficient_surface: (pressure_force.x + viscous_force.x) / q,
         drag_coefficient_pressure: pressure_force.x / q,
         drag_coefficient_viscous: viscous_force.x / q,
+        wake_cross_flow_over_u: cross_flow,
         wake_line,
     })
+}
+
+/// The fluid's volume-weighted mean v_y over the near wake (see
+/// [`CylinderResult::wake_cross_flow_over_u`]), m/s.
+fn wake_cross_flow(p: &Particles, scene: &Scene, center: DVec2, diameter: f64) -> f64 {
+    let (mut flow, mut volume) = (0.0, 0.0);
+    for i in 0..p.n_fluid {
+        let r = scene.domain.min_image(p.position[i] - center);
+        if r.x > 0.5 * diameter && r.x < 5.5 * diameter && r.y.abs() < diameter {
+            flow += p.volume(i) * p.velocity[i].y;
+            volume += p.volume(i);
+        }
+    }
+    flow / volume.max(f64::MIN_POSITIVE)
 }
 
 /// The centre line behind the cylinder from its rear to the end of the period, at D / 40
