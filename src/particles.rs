@@ -131,6 +131,11 @@ impl Particles {
         }
     }
 
+    /// Mass of the fluid, kg per metre of depth.
+    pub fn fluid_mass(&self) -> f64 {
+        self.mass[..self.n_fluid].iter().sum()
+    }
+
     /// Momentum of the fluid, kg m/s per metre of depth.
     pub fn momentum(&self) -> DVec2 {
         (0..self.n_fluid)

@@ -241,11 +241,21 @@ fn max_speed_matches_its_twin() {
     let (solver, nl, gl, dt) = seeded();
     let s = &solver.scene;
     let p = &solver.particles;
-    let cpu = p.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
-    assert!(cpu > 0.0);
+    // A seeded field whose largest speed, 3x the lid's, sits on one fluid particle, so that
+    // the lid's speed (the cavity's own maximum) cannot pass for it.
+    let mut next = common::uniform(7);
+    let lid = s.speed_scale;
+    let mut v: Vec<DVec2> = (0..p.len())
+        .map(|_| DVec2::new(next() - 0.5, next() - 0.5) * lid)
+        .collect();
+    let fastest = p.n_fluid / 2 + 17;
+    v[fastest] = DVec2::new(-2.4, 1.8) * lid;
+    let cpu = v.iter().map(|x| x.length()).fold(0.0, f64::max);
+    assert_eq!(cpu, v[fastest].length());
     let state = GpuState::upload(&ctx, s, p, &nl, &gl, dt).unwrap();
     let scales = Scales::of(s);
-    let pass = MaxSpeed::new(&ctx, &state.velocity, state.n_total).unwrap();
+    state.write_v_star(&ctx, &v, scales);
+    let pass = MaxSpeed::new(&ctx, &state.v_star, state.n_total).unwrap();
     submit(&ctx, |e| pass.record(e));
     let device: Vec<f32> = buffers::read(&ctx, pass.result(), 1).unwrap();
     let gpu = device[0] as f64 * scales.speed;
@@ -254,7 +264,6 @@ fn max_speed_matches_its_twin() {
 
     // One non-finite velocity anywhere reaches the host as the largest f32, which max()
     // alone might drop.
-    let mut v = p.velocity.clone();
     let third = v.len() / 3;
     v[third].x = f64::NAN;
     state.write_v_star(&ctx, &v, scales);

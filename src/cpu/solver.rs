@@ -83,7 +83,7 @@ impl CpuSolver {
         let plan = Plan::for_scene(&scene);
         let neighbour_capacity = NeighbourLists::capacity_for(scene.kernel.support() / scene.dx);
         let (scene_drive, scene_force) = (scene.drive, scene.body_force);
-        let fluid_mass = particles.mass[..particles.n_fluid].iter().sum();
+        let fluid_mass = particles.fluid_mass();
         CpuSolver {
             scene,
             plan,

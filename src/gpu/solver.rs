@@ -183,7 +183,7 @@ impl GpuSolver {
             Some(f) => Some(FringeForce::new(&ctx, &state, f, scales)?),
             None => None,
         };
-        let fluid_mass = host.mass[..host.n_fluid].iter().sum();
+        let fluid_mass = host.fluid_mass();
         let mean_velocity = host.mean_velocity().x;
         let force = scene.body_force;
         let clock = StageClock::new(&ctx, STAGES);

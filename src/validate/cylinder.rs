@@ -130,7 +130,7 @@ pub fn analyse(
         pressure_force -= p.mass[i] * (-grad / rho);
         viscous_force -= p.mass[i] * (nu * lap);
     }
-    let fluid_mass: f64 = p.mass[..p.n_fluid].iter().sum();
+    let fluid_mass = p.fluid_mass();
     let fringe_force = scene.fringe.map_or(0.0, |f| stages::fringe_force(p, f));
     let last_step = (force.x * fluid_mass + fringe_force) / q;
     Ok(CylinderResult {

@@ -171,7 +171,7 @@ pub fn compare(p: &Particles, exact: &ExactSolution, t: f64) -> ExactErrors {
     let scale = exact.max_speed(t).max(f64::MIN_POSITIVE);
     let diff = (0..p.n_fluid).map(|i| (p.velocity[i] - exact.velocity(p.position[i], t)).length());
     let (linf, l2) = super::linf_l2(diff);
-    let mass: f64 = p.mass[..p.n_fluid].iter().sum();
+    let mass = p.fluid_mass();
     ExactErrors {
         time_s: t,
         velocity_linf_rel: linf / scale,
