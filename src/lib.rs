@@ -26,6 +26,7 @@
 //! The CPU backend ([`cpu`]) is the f64 reference; the GPU backend ([`gpu`], wgpu compute
 //! shaders, f32) runs the same plan with a CPU twin for every shader.
 
+pub mod backend;
 pub mod bench;
 pub mod cpu;
 pub mod diagnostics;
@@ -33,9 +34,12 @@ pub mod gpu;
 pub mod output;
 pub mod particles;
 pub mod plan;
+pub mod probe;
 pub mod run;
 pub mod scene;
 pub mod sph;
+pub mod state;
+pub mod sweep;
 pub mod validate;
 
 pub use particles::Particles;

@@ -16,8 +16,8 @@ use tangent::run::{
 };
 use tangent::scene::Scene;
 use tangent::scene::case::{Preconditioner, WallTreatment};
-use tangent::validate::stability::{self, HARD_CASES, TREATMENTS};
-use tangent::validate::{SweepError, SweepOptions, convergence, cylinder};
+use tangent::sweep::stability::{self, HARD_CASES, TREATMENTS};
+use tangent::sweep::{SweepError, SweepOptions, convergence, cylinder};
 
 #[derive(Parser)]
 #[command(

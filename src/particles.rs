@@ -88,7 +88,13 @@ impl Particles {
         };
         // A run against a flow that is not at rest at t = 0 starts from it.
         if let Some(Reference::Exact(exact)) = scene.reference {
-            exact.initialise(&mut p);
+            // The pressure starts at zero: the projection's pressure comes from the
+            // divergence that advection creates, and the first v* is already
+            // divergence-free, so a warm start from the exact pressure would ask PCG to
+            // reduce a residual far larger than the right-hand side.
+            for i in 0..p.n_fluid {
+                p.velocity[i] = exact.velocity(p.position[i], 0.0);
+            }
         }
         p
     }

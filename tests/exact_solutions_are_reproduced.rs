@@ -9,7 +9,7 @@ use std::path::Path;
 use tangent::Scene;
 use tangent::cpu::CpuSolver;
 use tangent::run::{Backend, RunOptions, run};
-use tangent::validate::convergence::at_resolution;
+use tangent::sweep::convergence::at_resolution;
 
 fn case(name: &str, spacings: u32) -> Scene {
     let path = common::repo().join(format!("cases/{name}.toml"));

@@ -9,7 +9,6 @@ use glam::DVec2;
 use std::process::Command;
 use tangent::Particles;
 use tangent::cpu::{CpuSolver, StepError};
-use tangent::output::checkpoint;
 use tangent::run::{Backend, RunOptions, run};
 
 /// A step of 50 s where the CFL limit allows 1.25 s: the lid's shear blows up at once.
@@ -57,7 +56,7 @@ fn blows_up_and_keeps_the_state_before(backend: &mut dyn Backend, name: &str) {
     assert!(s["error"].as_str().unwrap().contains("blow-up"));
     assert_eq!(s["diagnostics"]["blow_up_detected"], true);
     assert_eq!(s["diagnostics"]["nan_detected"], false);
-    let c = checkpoint::read(&out).unwrap();
+    let c = tangent::run::read_checkpoint(&out).unwrap();
     assert_eq!(c.steps, step - 1);
     assert!(c.position.iter().chain(&c.velocity).all(|v| v.is_finite()));
     let last = std::fs::read_to_string(out.join("frame_00001.vtp")).expect("the last frame");

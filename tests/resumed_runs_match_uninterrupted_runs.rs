@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use tangent::cpu::StepReport;
 use tangent::output::checkpoint::{self, SolverState};
 use tangent::run::{Backend, RunLimits, RunOptions, make_backend, run};
-use tangent::validate::{SweepError, SweepOptions, convergence};
+use tangent::sweep::{SweepError, SweepOptions, convergence};
 use tangent::{Particles, Scene};
 
 fn tangent() -> Command {
@@ -27,7 +27,7 @@ fn run_to(
     resume: bool,
 ) -> tangent::output::summary::Summary {
     let (start, state) = if resume {
-        let c = checkpoint::read(out).expect("the checkpoint reads");
+        let c = tangent::run::read_checkpoint(out).expect("the checkpoint reads");
         (Some(c.solver_state(scene).unwrap()), Some(c.run))
     } else {
         (None, None)
@@ -79,7 +79,7 @@ fn cpu(scene: &Scene, start: Option<SolverState>) -> Box<dyn Backend> {
 
 /// The state in a checkpoint, as the solver would start from it.
 fn state(scene: &Scene, dir: &Path) -> (u64, u64, Particles) {
-    let c = checkpoint::read(dir).expect("a checkpoint");
+    let c = tangent::run::read_checkpoint(dir).expect("a checkpoint");
     let s = c.solver_state(scene).unwrap();
     (s.steps, s.time.to_bits(), s.particles)
 }
@@ -151,7 +151,7 @@ fn a_run_stopped_by_a_limit_writes_its_outputs_and_resumes_bit_identical() {
     assert_eq!(state(&scene, &part).0, 17);
 
     // A deadline already past stops the resumed run before its first step.
-    let c = checkpoint::read(&part).unwrap();
+    let c = tangent::run::read_checkpoint(&part).unwrap();
     let mut backend = cpu(&scene, Some(c.solver_state(&scene).unwrap()));
     let opts = RunOptions {
         out_dir: part.clone(),
@@ -253,7 +253,13 @@ fn flow_drive_resumes_bit_identical() {
     let (_, _, pb) = state(&scene, &part);
     assert_bitwise_equal(&pa, &pb);
     // The drag's window goes on across the checkpoint: the same start and impulse.
-    let window = |dir: &Path| checkpoint::read(dir).expect("a checkpoint").run.drag_window;
+    let window = |dir: &Path| {
+        let c = tangent::run::read_checkpoint(dir).expect("a checkpoint");
+        c.run
+            .probe::<tangent::probe::cylinder::CylinderState>("cylinder")
+            .expect("the cylinder probe's state")
+            .drag_window
+    };
     let (wa, wb) = (window(&full), window(&part));
     assert_eq!(wa.start, Some((0.0, 0.0)), "the window opens at the start");
     assert_eq!(wa.start, wb.start);

@@ -47,7 +47,7 @@ fn each_treatment_plans_its_own_stage_only() {
 fn single_tangent_is_mbt_on_flat_walls() {
     let errors = |t: WallTreatment| {
         let path = common::repo().join("cases/poiseuille.toml");
-        let scene = tangent::validate::convergence::at_resolution(
+        let scene = tangent::sweep::convergence::at_resolution(
             &path,
             10,
             &[

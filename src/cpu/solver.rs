@@ -5,12 +5,12 @@ use crate::cpu::ghosts::{GhostLists, ghosts};
 use crate::cpu::neighbours::{NeighbourLists, NeighbourOverflow};
 use crate::cpu::ppe::{self, PcgReport};
 use crate::cpu::stages::{self, Neighbourhood};
-use crate::output::checkpoint::SolverState;
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
 use crate::sph::drive::FlowDrive;
+use crate::state::SolverState;
 use glam::DVec2;
 
 /// What one step did.

@@ -15,12 +15,12 @@ use crate::cpu::ghosts::mbt_ghosts;
 use crate::cpu::neighbours::NeighbourLists;
 use crate::cpu::stages::ShiftParams;
 use crate::cpu::{StepError, StepReport};
-use crate::output::checkpoint::SolverState;
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
 use crate::sph::drive::FlowDrive;
+use crate::state::SolverState;
 use glam::DVec2;
 
 /// The relative residual f32 PCG is asked for at least (DESIGN.md §4: 1e-5 on the GPU).

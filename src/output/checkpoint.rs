@@ -10,26 +10,17 @@
 
 use super::write_atomic;
 use crate::particles::Particles;
-use crate::run::RunState;
+pub use crate::state::SolverState;
 use glam::DVec2;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 pub const FILE_NAME: &str = "checkpoint.bin";
 const MAGIC: &[u8] = b"tangent checkpoint 1\n";
 
-/// The solver's state: what a backend starts from when a run resumes.
-#[derive(Clone, Debug)]
-pub struct SolverState {
-    pub particles: Particles,
-    pub time: f64,
-    pub steps: u64,
-    /// The flow drive's integral term, where the case has a drive.
-    pub drive_integral: Option<f64>,
-}
-
 #[derive(Clone, Debug, Serialize, Deserialize)]
-struct Header {
+struct Header<R> {
     /// The case as resolved (overrides applied), TOML.
     case: String,
     /// Where the case was read from, for messages.
@@ -39,12 +30,12 @@ struct Header {
     drive_integral: Option<f64>,
     particles: usize,
     n_fluid: usize,
-    run: RunState,
+    run: R,
 }
 
-/// A checkpoint as read back.
+/// A checkpoint as read back, with the driver's state `R` (opaque to this module).
 #[derive(Clone, Debug)]
-pub struct Checkpoint {
+pub struct Checkpoint<R> {
     pub case: String,
     pub case_file: String,
     pub time: f64,
@@ -54,7 +45,7 @@ pub struct Checkpoint {
     pub position: Vec<DVec2>,
     pub velocity: Vec<DVec2>,
     pub pressure: Vec<f64>,
-    pub run: RunState,
+    pub run: R,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -74,13 +65,13 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-/// Writes `dir/checkpoint.bin` atomically.
-pub fn write(
+/// Writes `dir/checkpoint.bin` atomically, with the driver's state `run`.
+pub fn write<R: Serialize>(
     dir: &Path,
     case: &crate::scene::case::CaseFile,
     case_file: &str,
     state: &SolverState,
-    run: &RunState,
+    run: &R,
 ) -> std::io::Result<()> {
     let p = &state.particles;
     let header = Header {
@@ -91,7 +82,7 @@ pub fn write(
         drive_integral: state.drive_integral,
         particles: p.len(),
         n_fluid: p.n_fluid,
-        run: run.clone(),
+        run,
     };
     let json = serde_json::to_vec(&header).map_err(std::io::Error::other)?;
     let mut bytes = Vec::with_capacity(MAGIC.len() + 16 + json.len() + 40 * p.len());
@@ -115,7 +106,7 @@ pub fn write(
 }
 
 /// Reads `dir/checkpoint.bin`.
-pub fn read(dir: &Path) -> Result<Checkpoint, CheckpointError> {
+pub fn read<R: DeserializeOwned>(dir: &Path) -> Result<Checkpoint<R>, CheckpointError> {
     let path = dir.join(FILE_NAME);
     let name = path.display().to_string();
     let bytes = std::fs::read(&path).map_err(|source| CheckpointError::Io {
@@ -144,7 +135,7 @@ pub fn read(dir: &Path) -> Result<Checkpoint, CheckpointError> {
     let json = body
         .get(start..start + json_len)
         .ok_or_else(|| damaged("its header runs past its end"))?;
-    let h: Header =
+    let h: Header<R> =
         serde_json::from_slice(json).map_err(|e| damaged(&format!("its header: {e}")))?;
     let data = &body[start + json_len..];
     if data.len() != 40 * h.particles {
@@ -177,7 +168,7 @@ pub fn read(dir: &Path) -> Result<Checkpoint, CheckpointError> {
     Ok(c)
 }
 
-impl Checkpoint {
+impl<R> Checkpoint<R> {
     /// The solver state for `scene`, whose particles must be laid out as the checkpoint's
     /// (the same case at the same resolution).
     pub fn solver_state(&self, scene: &crate::Scene) -> Result<SolverState, String> {

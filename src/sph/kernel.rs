@@ -7,6 +7,14 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// The default softening of `1/r` in the Laplacian, as a fraction of h (case key
+/// `sph.laplacian_softening`). Two distinct particles (or a
+/// particle and a ghost) are never closer than about dx / 2, so eta only guards the
+/// division. Morris et al.'s eta = 0.1 h biases the Laplacian by -1 % at the nearest
+/// neighbours (r = h = dx): the plate flows measured a viscosity 0.6 % low at every
+/// resolution, a floor of 0.4 % in the Poiseuille error. At 0.01 h the bias is 1e-4.
+pub const ETA_OVER_H: f64 = 0.01;
+
 /// The kernel families a scene can name (`[sph] kernel = "..."`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -65,7 +73,7 @@ impl Kernel {
         Kernel {
             kind,
             h,
-            softening: crate::sph::operators::ETA_OVER_H,
+            softening: ETA_OVER_H,
             sigma,
         }
     }

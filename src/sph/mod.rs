@@ -4,6 +4,7 @@
 pub mod boundary;
 pub mod domain;
 pub mod drive;
+pub mod exact;
 pub mod fringe;
 pub mod kernel;
 pub mod mbt;

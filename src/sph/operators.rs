@@ -3,16 +3,9 @@
 //!
 //! A sample is `(r_ij, V_j, f_j)` with `r_ij = r_i - r_j`; ghosts are samples like any other.
 
+pub use super::kernel::ETA_OVER_H;
 use super::kernel::Kernel;
 use glam::{DMat2, DVec2};
-
-/// The default softening of `1/r` in the Laplacian, as a fraction of h (case key
-/// `sph.laplacian_softening`). Two distinct particles (or a
-/// particle and a ghost) are never closer than about dx / 2, so eta only guards the
-/// division. Morris et al.'s eta = 0.1 h biases the Laplacian by -1 % at the nearest
-/// neighbours (r = h = dx): the plate flows measured a viscosity 0.6 % low at every
-/// resolution, a floor of 0.4 % in the Poiseuille error. At 0.01 h the bias is 1e-4.
-pub const ETA_OVER_H: f64 = 0.01;
 
 /// grad_i W_ij = (r_ij / r) W'(r); zero at r = 0.
 #[inline]
