@@ -1,0 +1,87 @@
+//! `tangent bench`: the cavity step timed at several particle counts on each backend and
+//! preconditioner; writes bench.json.
+
+use super::parse_preconditioner;
+use anyhow::{Result, bail};
+use clap::Args;
+use std::path::PathBuf;
+use tangent::gpu::AdapterChoice;
+use tangent::scene::case::Preconditioner;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// The case to scale (default: the cavity).
+    #[arg(long, default_value = "cases/cavity-re100.toml")]
+    pub case: PathBuf,
+    /// Particle counts, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "10000,100000")]
+    pub particles: Vec<usize>,
+    /// `cpu`, `gpu` or both (`cpu,gpu`).
+    #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
+    pub backends: Vec<String>,
+    /// The pressure solve's preconditioners, each timed on every backend that runs it:
+    /// `jacobi`, `two-level` (CPU only) or both.
+    #[arg(long, value_delimiter = ',', default_value = "jacobi", value_parser = parse_preconditioner)]
+    pub preconditioners: Vec<Preconditioner>,
+    /// Untimed steps first, then timed ones.
+    #[arg(long, default_value_t = 5)]
+    pub warmup: usize,
+    #[arg(long, default_value_t = 10)]
+    pub steps: usize,
+    /// Take the GPU adapter whose name contains this text.
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Where bench.json goes.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+}
+
+pub fn main(args: BenchArgs) -> Result<()> {
+    let choice = match &args.adapter {
+        Some(name) => AdapterChoice::Named(name.clone()),
+        None => AdapterChoice::Best,
+    };
+    let mut rows = Vec::new();
+    let mut failed: Vec<String> = Vec::new();
+    for backend in &args.backends {
+        let gpu = match backend.as_str() {
+            "cpu" => None,
+            "gpu" => Some(&choice),
+            other => bail!("--backends: expected cpu or gpu, found {other}"),
+        };
+        for &pc in &args.preconditioners {
+            if gpu.is_some() && pc != Preconditioner::Jacobi {
+                eprintln!(
+                    "bench: the GPU runs the jacobi preconditioner only; no {} row",
+                    pc.name()
+                );
+                continue;
+            }
+            for &n in &args.particles {
+                eprintln!("bench: {backend}, {}, about {n} particles ...", pc.name());
+                // A row that fails (an N beyond the device's buffer limits) is
+                // reported and the others are still measured and written.
+                match tangent::bench::bench_one(&args.case, n, gpu, pc, args.warmup, args.steps) {
+                    Ok(row) => rows.push(row),
+                    Err(e) => failed.push(format!(
+                        "{backend}, {}, about {n} particles: {e:#}",
+                        pc.name()
+                    )),
+                }
+            }
+        }
+    }
+    tangent::bench::print_table(&rows);
+    std::fs::create_dir_all(&args.out)?;
+    let path = args.out.join("bench.json");
+    tangent::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+    println!("wrote {}", path.display());
+    if !failed.is_empty() {
+        bail!(
+            "{} row(s) not measured:\n  {}",
+            failed.len(),
+            failed.join("\n  ")
+        );
+    }
+    Ok(())
+}
