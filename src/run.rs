@@ -396,7 +396,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             return Ok(());
         }
         let name = format!("frame_{:05}.vtp", st.frames.len());
-        vtk::write_vtp(&out.join(&name), p, t)?;
+        vtk::write_vtp(&out.join(&name), p, t, scene.vtk_format)?;
         st.frames.push((t, name));
         vtk::write_pvd(&out.join(format!("{}.pvd", scene.name)), &st.frames)
     };

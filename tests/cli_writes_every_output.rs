@@ -54,12 +54,19 @@ fn run_writes_the_outputs() {
     }
     let pvd = std::fs::read_to_string(out.join("cavity-re100.pvd")).unwrap();
     assert!(pvd.contains("frame_00000.vtp") && pvd.contains("timestep="));
-    let vtp = std::fs::read_to_string(out.join("frame_00001.vtp")).unwrap();
+    let (vtp, arrays) = common::binary_frame(&out.join("frame_00001.vtp"));
     assert!(
-        vtp.contains("Name=\"velocity\"")
+        vtp.starts_with("<?xml")
+            && vtp.contains("header_type=\"UInt64\"")
+            && vtp.contains("Name=\"velocity\"")
             && vtp.contains("Name=\"pressure\"")
-            && vtp.contains("NumberOfPoints=\"961\"")
+            && vtp.contains("NumberOfPoints=\"961\""),
+        "{vtp}"
     );
+    for (name, len) in [("", 3 * 961), ("velocity", 3 * 961), ("pressure", 961)] {
+        let a = arrays.iter().find(|a| a.name == name).unwrap();
+        assert_eq!(a.values.len(), len, "array `{name}`");
+    }
     let png = std::fs::read(out.join("centerlines.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     let s: serde_json::Value =

@@ -60,8 +60,18 @@ fn blows_up_and_keeps_the_state_before(backend: &mut dyn Backend, name: &str) {
     let c = checkpoint::read(&out).unwrap();
     assert_eq!(c.steps, step - 1);
     assert!(c.position.iter().chain(&c.velocity).all(|v| v.is_finite()));
-    let last = std::fs::read_to_string(out.join("frame_00001.vtp")).expect("the last frame");
-    assert!(!last.contains("NaN") && !last.contains("inf"));
+    let (_, last) = common::binary_frame(&out.join("frame_00001.vtp"));
+    assert!(last.iter().all(|a| a.values.iter().all(|v| v.is_finite())));
+    let points = last.iter().find(|a| a.name.is_empty()).expect("the points");
+    let kept: Vec<f64> = before
+        .position
+        .iter()
+        .flat_map(|x| [x.x, x.y, 0.0])
+        .collect();
+    assert_eq!(
+        points.values, kept,
+        "the last frame holds the state before the failure"
+    );
 }
 
 #[test]

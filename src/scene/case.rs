@@ -372,6 +372,9 @@ pub struct OutputSection {
     /// Write ParaView files on output steps.
     #[serde(default = "yes")]
     pub vtk: bool,
+    /// How the ParaView frames hold their arrays.
+    #[serde(default)]
+    pub vtk_format: VtkFormat,
     /// Simulated time between checkpoints, s (default: the output interval); the run
     /// also writes one when it stops.
     pub checkpoint_interval: Option<f64>,
@@ -382,9 +385,22 @@ impl Default for OutputSection {
         OutputSection {
             interval: None,
             vtk: true,
+            vtk_format: VtkFormat::default(),
             checkpoint_interval: None,
         }
     }
+}
+
+/// The encoding of the arrays in a ParaView frame (`output.vtk_format`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VtkFormat {
+    /// Raw little-endian bytes appended after the XML: exact values, smallest file.
+    #[default]
+    Binary,
+    /// Decimal text inside the XML, ten significant digits: readable and diffable, not
+    /// exact.
+    Ascii,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]

@@ -78,6 +78,7 @@ pub struct Scene {
     /// Simulated time between checkpoints (`tangent run --resume`), s.
     pub checkpoint_interval: f64,
     pub vtk: bool,
+    pub vtk_format: case::VtkFormat,
     pub length_scale: f64,
     pub speed_scale: f64,
     pub reference: Option<Reference>,
@@ -761,6 +762,7 @@ impl Scene {
             output_interval,
             checkpoint_interval,
             vtk: case.output.vtk,
+            vtk_format: case.output.vtk_format,
             length_scale,
             speed_scale,
             reference,

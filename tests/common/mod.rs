@@ -148,3 +148,62 @@ impl<F: FnMut(u64, &mut tangent::cpu::StepReport)> tangent::run::Backend for Tap
         self.inner.solver_state()
     }
 }
+
+/// One array of a binary .vtp frame, decoded from its appended bytes.
+pub struct FrameArray {
+    pub name: String,
+    pub ty: String,
+    pub components: usize,
+    pub values: Vec<f64>,
+}
+
+/// A binary frame (`output.vtk_format = "binary"`): its XML header as text and every array
+/// decoded from the appended raw data (UInt64 byte count, then little-endian values),
+/// unnamed arrays (the points) with an empty name. Panics on a frame not of that form.
+pub fn binary_frame(path: &Path) -> (String, Vec<FrameArray>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let marker = b"<AppendedData encoding=\"raw\">\n_";
+    let at = bytes
+        .windows(marker.len())
+        .position(|w| w == marker)
+        .unwrap_or_else(|| panic!("{}: no raw appended data", path.display()));
+    let xml = std::str::from_utf8(&bytes[..at])
+        .expect("the XML header is UTF-8")
+        .to_string();
+    let data = &bytes[at + marker.len()..];
+    let attr = |tag: &str, key: &str| {
+        let start = tag.find(&format!(" {key}=\""))? + key.len() + 3;
+        Some(tag[start..start + tag[start..].find('"')?].to_string())
+    };
+    let arrays = xml
+        .split("<DataArray")
+        .skip(1)
+        .map(|tag| {
+            let tag = &tag[..tag.find('>').expect("a closed DataArray tag")];
+            assert_eq!(attr(tag, "format").as_deref(), Some("appended"), "{tag}");
+            let offset: usize = attr(tag, "offset").expect("an offset").parse().unwrap();
+            let len = u64::from_le_bytes(data[offset..offset + 8].try_into().unwrap()) as usize;
+            let raw = &data[offset + 8..offset + 8 + len];
+            let ty = attr(tag, "type").expect("a type");
+            let values = match ty.as_str() {
+                "Float64" => raw
+                    .chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                    .collect(),
+                "Int64" => raw
+                    .chunks_exact(8)
+                    .map(|c| i64::from_le_bytes(c.try_into().unwrap()) as f64)
+                    .collect(),
+                "UInt8" => raw.iter().map(|&b| f64::from(b)).collect(),
+                other => panic!("{}: unexpected array type {other}", path.display()),
+            };
+            FrameArray {
+                name: attr(tag, "Name").unwrap_or_default(),
+                ty,
+                components: attr(tag, "NumberOfComponents").map_or(1, |c| c.parse().unwrap()),
+                values,
+            }
+        })
+        .collect();
+    (xml, arrays)
+}
