@@ -101,9 +101,9 @@ fn binary(p: &Particles, time: f64) -> Vec<u8> {
     let mut s = String::from(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n",
     );
-    let _ = write!(
+    let _ = writeln!(
         s,
-        "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"appended\" offset=\"{time_at}\"/></FieldData>\n"
+        "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"appended\" offset=\"{time_at}\"/></FieldData>"
     );
     let _ = writeln!(
         s,
