@@ -233,7 +233,12 @@ impl Frames<'_> {
             return Ok(());
         }
         let name = format!("frame_{:05}.vtp", st.frames.len());
-        vtk::write_vtp(&self.out.join(&name), backend.particles()?, t)?;
+        vtk::write_vtp(
+            &self.out.join(&name),
+            backend.particles()?,
+            t,
+            self.scene.vtk_format,
+        )?;
         st.frames.push((t, name));
         vtk::write_pvd(
             &self.out.join(format!("{}.pvd", self.scene.name)),
