@@ -7,6 +7,7 @@
 pub mod case;
 pub mod error;
 pub mod geometry;
+pub mod shipped;
 
 use crate::sph::boundary::WallCondition;
 use crate::sph::domain::Domain;
