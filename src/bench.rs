@@ -36,7 +36,7 @@ pub fn bench_one(
     steps: usize,
 ) -> anyhow::Result<BenchRow> {
     let across = (particles as f64).sqrt().round().max(11.0) as u32;
-    let mut scene = Scene::load(
+    let mut scene = Scene::open(
         case,
         &[
             format!("resolution={{ particles = {across} }}"),

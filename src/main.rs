@@ -16,6 +16,7 @@ use tangent::run::{
 };
 use tangent::scene::Scene;
 use tangent::scene::case::{Preconditioner, WallTreatment};
+use tangent::scene::shipped::SHIPPED;
 use tangent::validate::stability::{self, HARD_CASES, TREATMENTS};
 use tangent::validate::{SweepError, SweepOptions, convergence, cylinder};
 
@@ -36,6 +37,8 @@ enum Command {
     Run(RunArgs),
     /// Print the stages a case needs, in the order a step runs them.
     Plan(CaseArgs),
+    /// List the shipped cases: their names stand for a case file wherever one is asked for.
+    Cases,
     /// List the GPU adapters with their limits and features.
     Info,
     /// Time the cavity step at several particle counts; writes bench.json.
@@ -51,7 +54,8 @@ struct ValidateArgs {
     /// `poiseuille`, `couette`, `taylor-green`, `cylinder` or `stability`.
     benchmark: String,
     /// The case file (default: cases/<benchmark>.toml; for the cylinder and stability,
-    /// the folder of the file given holds their cases).
+    /// the folder of the file given holds their cases). Where no such file exists, the
+    /// shipped case of that path is run (`tangent cases`).
     #[arg(long)]
     case: Option<PathBuf>,
     /// Cylinder: the Reynolds numbers Re_D of the cases/cylinder-re<N>.toml to run
@@ -140,8 +144,8 @@ fn parse_treatment(s: &str) -> Result<WallTreatment, String> {
 
 #[derive(Args)]
 struct BenchArgs {
-    /// The case to scale (default: the cavity).
-    #[arg(long, default_value = "cases/cavity-re100.toml")]
+    /// The case to scale: a file or a shipped case's name.
+    #[arg(long, default_value = "cavity-re100")]
     case: PathBuf,
     /// Particle counts, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "10000,100000")]
@@ -168,7 +172,7 @@ struct BenchArgs {
 
 #[derive(Args)]
 struct CaseArgs {
-    /// The case file (TOML).
+    /// The case: a TOML file, or a shipped case's name (`tangent cases`).
     case: PathBuf,
     /// Override any case value: `--set fluid.viscosity=2e-3` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -180,7 +184,7 @@ struct CaseArgs {
 
 #[derive(Args)]
 struct RunArgs {
-    /// The case file (TOML).
+    /// The case: a TOML file, or a shipped case's name (`tangent cases`).
     #[arg(required_unless_present = "resume")]
     case: Option<PathBuf>,
     /// Override any case value: `--set fluid.viscosity=2e-3` (repeatable). With --resume,
@@ -229,7 +233,7 @@ fn load_case(case: &std::path::Path, set: &[String], resolution: Option<u32>) ->
     if let Some(n) = resolution {
         overrides.push(format!("resolution={{ particles = {n} }}"));
     }
-    Ok(Scene::load(case, &overrides)?)
+    Ok(Scene::open(case, &overrides)?)
 }
 
 /// The scene, the solver state and the driver state of `dir/checkpoint.bin`.
@@ -441,6 +445,12 @@ fn real_main() -> Result<ExitCode> {
                 other => bail!(
                     "validate: unknown benchmark `{other}`; expected poiseuille, couette, taylor-green, cylinder or stability"
                 ),
+            }
+        }
+        Command::Cases => {
+            let width = SHIPPED.iter().map(|c| c.name.len()).max().unwrap_or(0);
+            for c in SHIPPED {
+                println!("{:width$}  {}", c.name, c.description());
             }
         }
         Command::Info => {

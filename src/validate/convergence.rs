@@ -28,7 +28,7 @@ pub struct ConvergenceRow {
 
 /// The scene at N spacings across its reference length.
 pub fn at_resolution(case: &Path, spacings: u32, extra: &[String]) -> Result<Scene, SweepError> {
-    let base = Scene::load(case, extra)?;
+    let base = Scene::open(case, extra)?;
     if !matches!(base.reference, Some(Reference::Exact(_))) {
         return Err(SweepError::Run(format!(
             "{}: validation.reference is not an exact solution (poiseuille, couette, taylor-green)",
@@ -40,7 +40,7 @@ pub fn at_resolution(case: &Path, spacings: u32, extra: &[String]) -> Result<Sce
         "resolution={{ spacing = {:e} }}",
         base.length_scale / spacings as f64
     ));
-    Ok(Scene::load(case, &overrides)?)
+    Ok(Scene::open(case, &overrides)?)
 }
 
 /// Runs (or, with `reuse`, reads the finished summary.json of) each resolution under

@@ -357,7 +357,7 @@ pub fn sweep(
 ) -> Result<Vec<CylinderRow>, super::SweepError> {
     let mut rows = Vec::new();
     for &re in reynolds {
-        let scene = Scene::load(&cases.join(format!("cylinder-re{re}.toml")), extra)?;
+        let scene = Scene::open(&cases.join(format!("cylinder-re{re}.toml")), extra)?;
         let dir = out.join(format!("re{re}"));
         let finished = |v: &serde_json::Value| v.pointer("/re_d").is_some_and(|x| x.is_number());
         let summary = super::run_or_reuse(scene, &dir, finished, backend, opts)?;

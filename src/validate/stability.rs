@@ -93,7 +93,7 @@ pub fn sweep(
         for &t in treatments {
             let mut overrides = vec![format!("sph.wall_treatment=\"{}\"", t.name())];
             overrides.extend_from_slice(extra);
-            let scene = crate::Scene::load(&cases_dir.join(format!("{case}.toml")), &overrides)?;
+            let scene = crate::Scene::open(&cases_dir.join(format!("{case}.toml")), &overrides)?;
             let dir = out.join(case).join(t.name());
             let finished = |v: &serde_json::Value| {
                 v["status"].as_str().is_some_and(|s| s != "max-steps")
