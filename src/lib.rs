@@ -25,6 +25,53 @@
 //!
 //! The CPU backend ([`cpu`]) is the f64 reference; the GPU backend ([`gpu`], wgpu compute
 //! shaders, f32) runs the same plan with a CPU twin for every shader.
+//!
+//! # Library use
+//!
+//! A scene from TOML text (the schema of the files in `cases/`, [`scene::case`]), a few
+//! steps on the CPU backend, and the particles read back (fluid first, `0..n_fluid`).
+//! The cases shipped with tangent are in [`scene::shipped`]; `examples/library.rs` is the
+//! same program with its output printed.
+//!
+//! ```
+//! use tangent::Scene;
+//! use tangent::cpu::CpuSolver;
+//!
+//! let case = r#"
+//! name = "cavity"
+//! [fluid]
+//! density = 1000.0
+//! viscosity = 1.0e-3
+//! [domain]
+//! min = [0.0, 0.0]
+//! max = [0.1, 0.1]
+//! [domain.sides]
+//! bottom = { condition = "no-slip" }
+//! right = { condition = "no-slip" }
+//! top = { condition = "no-slip", velocity = [1.0e-3, 0.0] }
+//! left = { condition = "no-slip" }
+//! [resolution]
+//! particles = 21
+//! [time]
+//! end = 4000.0
+//! "#;
+//! let scene = Scene::from_source("cavity.toml", case, &[])?;
+//! let mut solver = CpuSolver::new(scene);
+//! for _ in 0..3 {
+//!     solver.step()?;
+//! }
+//! let p = &solver.particles;
+//! let max_speed = p.velocity[..p.n_fluid]
+//!     .iter()
+//!     .map(|v| v.length())
+//!     .fold(0.0, f64::max);
+//! let mean_pressure = p.pressure[..p.n_fluid].iter().sum::<f64>() / p.n_fluid as f64;
+//! // The lid sets the fluid moving, and no fluid outruns the lid.
+//! assert!(max_speed > 0.0 && max_speed < 1.0e-3);
+//! assert!(mean_pressure.is_finite());
+//! assert_eq!(p.n_fluid, 19 * 19);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod bench;
 pub mod cpu;
