@@ -26,6 +26,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Print the stages a case needs, in the order a step runs them.
     Plan(cli::plan::CaseArgs),
+    /// List the shipped cases: their names stand for a case file wherever one is asked for.
+    Cases,
     /// List the GPU adapters with their limits and features.
     Info,
     /// Time the cavity step at several particle counts; writes bench.json.
@@ -69,6 +71,7 @@ fn real_main() -> Result<ExitCode> {
     match cli.command {
         Command::Run(args) => return cli::run::main(args, &stop),
         Command::Plan(args) => cli::plan::main(args)?,
+        Command::Cases => cli::cases::main(),
         Command::Info => cli::info::main(),
         Command::Bench(args) => cli::bench::main(args)?,
         Command::Validate(args) => cli::validate::main(args, &stop)?,

@@ -10,8 +10,8 @@ use tangent::scene::case::Preconditioner;
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// The case to scale (default: the cavity).
-    #[arg(long, default_value = "cases/cavity-re100.toml")]
+    /// The case to scale: a file or a shipped case's name.
+    #[arg(long, default_value = "cavity-re100")]
     pub case: PathBuf,
     /// Particle counts, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "10000,100000")]

@@ -1,6 +1,7 @@
 //! The subcommands of the `tangent` command line, one module each, and what they share.
 
 pub mod bench;
+pub mod cases;
 pub mod info;
 pub mod plan;
 pub mod run;
@@ -61,7 +62,7 @@ pub fn load_case(case: &Path, set: &[String], resolution: Option<u32>) -> Result
     if let Some(n) = resolution {
         overrides.push(format!("resolution={{ particles = {n} }}"));
     }
-    Ok(Scene::load(case, &overrides)?)
+    Ok(Scene::open(case, &overrides)?)
 }
 
 /// The scene, the solver state and the driver state of `dir/checkpoint.bin`.

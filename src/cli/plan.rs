@@ -9,7 +9,7 @@ use tangent::scene::Scene;
 
 #[derive(Args)]
 pub struct CaseArgs {
-    /// The case file (TOML).
+    /// The case: a TOML file, or a shipped case's name (`tangent cases`).
     pub case: PathBuf,
     /// Override any case value: `--set fluid.viscosity=2e-3` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]

@@ -13,7 +13,7 @@ use tangent::run::{BackendChoice, RunOptions, make_backend, run, stopped_early};
 
 #[derive(Args)]
 pub struct RunArgs {
-    /// The case file (TOML).
+    /// The case: a TOML file, or a shipped case's name (`tangent cases`).
     #[arg(required_unless_present = "resume")]
     pub case: Option<PathBuf>,
     /// Override any case value: `--set fluid.viscosity=2e-3` (repeatable). With --resume,

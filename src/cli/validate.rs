@@ -19,7 +19,8 @@ pub struct ValidateArgs {
     /// `poiseuille`, `couette`, `taylor-green`, `cylinder` or `stability`.
     pub benchmark: String,
     /// The case file (default: cases/<benchmark>.toml; for the cylinder and stability,
-    /// the folder of the file given holds their cases).
+    /// the folder of the file given holds their cases). Where no such file exists, the
+    /// shipped case of that path is run (`tangent cases`).
     #[arg(long)]
     pub case: Option<PathBuf>,
     /// Cylinder: the Reynolds numbers Re_D of the cases/cylinder-re<N>.toml to run
