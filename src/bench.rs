@@ -5,6 +5,7 @@
 use crate::cpu::CpuSolver;
 use crate::gpu::AdapterChoice;
 use crate::gpu::solver::GpuSolver;
+use crate::output::host::HostSummary;
 use crate::run::Backend;
 use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
@@ -17,12 +18,16 @@ pub struct BenchRow {
     pub backend: String,
     pub preconditioner: Preconditioner,
     pub particles: usize,
+    /// Untimed steps before the timed ones.
+    pub warmup: usize,
     pub steps: usize,
     pub median_step_ms: f64,
     pub particle_steps_per_s: f64,
     pub pcg_iterations_per_step: f64,
     /// Mean device milliseconds per stage (GPU with timestamp queries), in step order.
     pub stage_ms: Vec<(String, f64)>,
+    /// The machine it ran on (a GPU row's device is its backend).
+    pub host: HostSummary,
 }
 
 /// Times `steps` steps (after `warmup` untimed ones, so that the start-up transient and
@@ -67,11 +72,13 @@ pub fn bench_one(
         backend: backend.name(),
         preconditioner,
         particles: n,
+        warmup,
         steps,
         median_step_ms: median * 1e3,
         particle_steps_per_s: n as f64 / median,
         pcg_iterations_per_step: iterations as f64 / steps as f64,
         stage_ms: backend.stage_times_ms(),
+        host: HostSummary::this_machine(),
     })
 }
 

@@ -5,7 +5,7 @@
 use crate::cpu::{CpuSolver, StepError, StepReport};
 use crate::diagnostics::{RunDiagnostics, StateDiagnostics};
 use crate::output::checkpoint::{self, SolverState};
-use crate::output::{csv, plot, summary::Summary, vtk};
+use crate::output::{csv, host::HostSummary, plot, summary::Summary, vtk};
 use crate::particles::Particles;
 use crate::scene::{Reference, Scene};
 use crate::validate::exact::{self, ExactErrors, ExactSolution};
@@ -634,6 +634,7 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
             .collect(),
         ..Default::default()
     };
+    summary.host = HostSummary::this_machine();
     summary.status = if failure.is_some() {
         "failed".into()
     } else {

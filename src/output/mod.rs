@@ -4,6 +4,7 @@
 
 pub mod checkpoint;
 pub mod csv;
+pub mod host;
 pub mod plot;
 pub mod summary;
 pub mod vtk;

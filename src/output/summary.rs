@@ -10,6 +10,8 @@ pub struct Summary {
     pub backend: String,
     /// The GPU adapter (name, backend, driver, limits) on the GPU backend.
     pub adapter: Option<crate::gpu::AdapterSummary>,
+    /// The machine it ran on.
+    pub host: super::host::HostSummary,
     /// `completed`, `steady`, `max-steps`, `wall-time`, `interrupted` or `failed`.
     pub status: String,
     pub error: Option<String>,
