@@ -33,6 +33,7 @@ pub mod gpu;
 pub mod output;
 pub mod particles;
 pub mod plan;
+pub mod report;
 pub mod run;
 pub mod scene;
 pub mod sph;

@@ -44,6 +44,21 @@ enum Command {
     /// `poiseuille`, `couette`, `taylor-green` (convergence orders), `cylinder`, or
     /// `stability` (the hard cases under MBT and the rival wall treatments).
     Validate(ValidateArgs),
+    /// Write the results tables of docs/ from the run folders under results/.
+    Report(ReportArgs),
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// The run folders the tables are read from.
+    #[arg(default_value = "results")]
+    results: PathBuf,
+    /// The documents the tables are written into (between their markers).
+    #[arg(long, value_name = "DOCS", default_value = "docs")]
+    out: PathBuf,
+    /// Write nothing; fail, naming each table, where the documents differ from results/.
+    #[arg(long)]
+    check: bool,
 }
 
 #[derive(Args)]
@@ -285,6 +300,34 @@ fn real_main() -> Result<ExitCode> {
     }
     let mut code = ExitCode::SUCCESS;
     match cli.command {
+        Command::Report(args) => {
+            let paths = tangent::report::Paths {
+                results: args.results,
+                docs: args.out,
+                ..Default::default()
+            };
+            if args.check {
+                let drift = tangent::report::check(&paths)?;
+                if !drift.is_empty() {
+                    let lines: Vec<String> = drift.iter().map(|d| d.to_string()).collect();
+                    bail!(
+                        "{}\nrun `tangent report {} --out {}` to write them",
+                        lines.join("\n"),
+                        paths.results.display(),
+                        paths.docs.display()
+                    );
+                }
+                println!(
+                    "{}: every table matches {}",
+                    paths.docs.display(),
+                    paths.results.display()
+                );
+            } else {
+                for path in tangent::report::write(&paths)? {
+                    println!("wrote {}", path.display());
+                }
+            }
+        }
         Command::Plan(args) => {
             let scene = args.load()?;
             let particles = Particles::for_scene(&scene);

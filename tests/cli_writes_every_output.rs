@@ -75,6 +75,7 @@ fn run_writes_the_outputs() {
         "ppe_iterations_mean",
         "ppe_iterations_max",
         "wall_crossings",
+        "host",
     ] {
         assert!(!s[key].is_null(), "summary.json lacks {key}");
     }
