@@ -312,9 +312,17 @@ fn text<'v>(v: &'v Value, path: &Path, key: &str) -> Result<&'v str> {
         .ok_or_else(|| anyhow!("{}: no text at key `{key}`", path.display()))
 }
 
-/// The sub-folders of `dir` whose names are `prefix` and a number, by that number, and
-/// the others that hold a summary.json, by name.
-fn numbered(dir: &Path, prefix: &str) -> Result<(Vec<(u32, PathBuf)>, Vec<(String, PathBuf)>)> {
+/// The run folders of a table's folder.
+struct RunFolders {
+    /// Those named a prefix and a number, by that number.
+    numbered: Vec<(u32, PathBuf)>,
+    /// The others that hold a summary.json, by name.
+    others: Vec<(String, PathBuf)>,
+}
+
+/// The sub-folders of `dir` whose names are `prefix` and a number, and the others that hold
+/// a summary.json.
+fn numbered(dir: &Path, prefix: &str) -> Result<RunFolders> {
     let mut numbered = Vec::new();
     let mut others = Vec::new();
     let entries =
@@ -336,7 +344,7 @@ fn numbered(dir: &Path, prefix: &str) -> Result<(Vec<(u32, PathBuf)>, Vec<(Strin
     }
     numbered.sort();
     others.sort();
-    Ok((numbered, others))
+    Ok(RunFolders { numbered, others })
 }
 
 /// The machine of a run: its summary's `host`, else the `host.json` of its folder or of
@@ -571,7 +579,7 @@ fn list(values: impl IntoIterator<Item = impl ToString>) -> String {
 /// Lid-driven cavity, Re = 100: one run folder `re100-<N>` per resolution.
 fn cavity(src: &Source) -> Result<String> {
     let case = src.cases.join("cavity-re100.toml");
-    let (runs, _) = numbered(&src.dir, "re100-")?;
+    let runs = numbered(&src.dir, "re100-")?.numbered;
     if runs.is_empty() {
         return Ok(format!(
             "Not measured: {} holds no re100-N run folder.\n",
@@ -756,8 +764,7 @@ fn stability(src: &Source) -> Result<String> {
         "wall (s)",
     ]);
     let mut hosts = Vec::new();
-    // Each case's command flags, in the table's order.
-    let mut cases: Vec<(String, Vec<String>, Option<String>, Option<u64>)> = Vec::new();
+    let mut cases: Vec<HardCase> = Vec::new();
     for (k, r) in rows.iter().enumerate() {
         let field = |key: &str| text(r, &path, key).with_context(|| format!("row {}", k + 1));
         let value = |key: &str| num(r, &path, key).with_context(|| format!("row {}", k + 1));
@@ -777,25 +784,30 @@ fn stability(src: &Source) -> Result<String> {
         )?
         .map(ResolutionFlag::set);
         let max_steps = (status == "max-steps").then_some(steps);
-        match cases.iter_mut().find(|c| c.0 == case) {
+        match cases.iter_mut().find(|c| c.case == case) {
             Some(c) => {
-                if c.2 != flag {
+                if c.resolution != flag {
                     bail!(
                         "{}: case `{case}` ran at more than one resolution",
                         path.display()
                     );
                 }
-                c.1.push(treatment.clone());
-                match (c.3, max_steps) {
+                c.treatments.push(treatment.clone());
+                match (c.max_steps, max_steps) {
                     (Some(a), Some(b)) if a != b => bail!(
                         "{}: case `{case}` stopped at {a} and at {b} steps",
                         path.display()
                     ),
-                    (None, Some(b)) => c.3 = Some(b),
+                    (None, Some(b)) => c.max_steps = Some(b),
                     _ => {}
                 }
             }
-            None => cases.push((case.clone(), vec![treatment.clone()], flag, max_steps)),
+            None => cases.push(HardCase {
+                case: case.clone(),
+                treatments: vec![treatment.clone()],
+                resolution: flag,
+                max_steps,
+            }),
         }
         hosts.push(host_of(Some(&summary), &run, &src.dir)?);
         let survived = if status == "failed" {
@@ -819,7 +831,13 @@ fn stability(src: &Source) -> Result<String> {
     // Cases that share their flags share a command.
     let all: Vec<&str> = TREATMENTS.iter().map(|t| t.name()).collect();
     let mut groups: Vec<(Vec<String>, String)> = Vec::new();
-    for (case, treatments, flag, max_steps) in &cases {
+    for HardCase {
+        case,
+        treatments,
+        resolution: flag,
+        max_steps,
+    } in &cases
+    {
         let mut flags = String::new();
         if treatments
             .iter()
@@ -854,6 +872,16 @@ fn stability(src: &Source) -> Result<String> {
         md.prepend("host", c);
     }
     Ok(head(&commands, "", &hw) + "\n" + &md.render())
+}
+
+/// One hard case's command flags, from its rows.
+struct HardCase {
+    case: String,
+    treatments: Vec<String>,
+    /// `--set resolution...`, where it ran at another resolution than its case file's.
+    resolution: Option<String>,
+    /// `--max-steps`, where its runs were stopped after a number of steps.
+    max_steps: Option<u64>,
 }
 
 /// A CSV table with a `#` comment first and a header line, as rows keyed by the header;
@@ -959,7 +987,10 @@ fn cylinder_runs(
     cases: &Path,
     how: &CylinderRuns,
 ) -> Result<Vec<CylinderRun>> {
-    let (sweep, others) = numbered(src_dir, "re")?;
+    let RunFolders {
+        numbered: sweep,
+        others,
+    } = numbered(src_dir, "re")?;
     let others = others.into_iter().map(|(name, dir)| {
         let re: Option<u32> = name
             .strip_prefix("re")

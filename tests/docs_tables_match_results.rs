@@ -90,7 +90,7 @@ fn a_changed_number_in_a_summary_changes_its_table() {
     assert!(table.text.contains("| 0.5000 |"), "{}", table.text);
 
     let before = std::fs::read_to_string(&doc).unwrap();
-    assert_eq!(report::write(&paths).unwrap(), [doc.clone()]);
+    assert_eq!(report::write(&paths).unwrap(), std::slice::from_ref(&doc));
     let after = std::fs::read_to_string(&doc).unwrap();
     assert_eq!(prose(&after), prose(&before), "the prose is kept");
     assert!(after.contains(&table.text));
