@@ -82,6 +82,7 @@ pub mod output;
 pub mod particles;
 pub mod plan;
 pub mod probe;
+pub mod report;
 pub mod run;
 pub mod scene;
 pub mod sph;

@@ -36,6 +36,8 @@ enum Command {
     /// `poiseuille`, `couette`, `taylor-green` (convergence orders), `cylinder`, or
     /// `stability` (the hard cases under MBT and the rival wall treatments).
     Validate(cli::validate::ValidateArgs),
+    /// Write the results tables of docs/ from the run folders under results/.
+    Report(cli::report::ReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -75,6 +77,7 @@ fn real_main() -> Result<ExitCode> {
         Command::Info => cli::info::main(),
         Command::Bench(args) => cli::bench::main(args)?,
         Command::Validate(args) => cli::validate::main(args, &stop)?,
+        Command::Report(args) => cli::report::main(args)?,
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -416,6 +416,7 @@ fn summarise(
         steady_change: st.steady_change,
         stage_times_ms: backend.stage_times_ms().into_iter().collect(),
         body_force: [force.x, force.y],
+        host: crate::output::host::HostSummary::this_machine(),
         ..Default::default()
     };
     let p = backend.particles()?;

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod cases;
 pub mod info;
 pub mod plan;
+pub mod report;
 pub mod run;
 pub mod validate;
 
