@@ -58,9 +58,17 @@ struct Source<'a> {
 
 const VALIDATION: &str = "validation.md";
 const PERFORMANCE: &str = "performance.md";
+/// The README sits beside docs/.
+const README: &str = "../README.md";
 
 /// Every table, in the order the documents hold them.
-pub const TABLES: [Table; 9] = [
+pub const TABLES: [Table; 10] = [
+    Table {
+        marker: "headline",
+        doc: README,
+        folder: "",
+        render: headline,
+    },
     Table {
         marker: "cavity-re100",
         doc: VALIDATION,
@@ -150,7 +158,9 @@ pub fn render(paths: &Paths) -> Result<Vec<Block>> {
         .map(|t| {
             let source = Source {
                 dir: paths.results.join(t.folder),
-                shown: format!("results/{}", t.folder),
+                shown: format!("results/{}", t.folder)
+                    .trim_end_matches('/')
+                    .to_string(),
                 cases: &paths.cases,
             };
             let text = if source.dir.is_dir() {
@@ -575,6 +585,108 @@ fn list(values: impl IntoIterator<Item = impl ToString>) -> String {
 }
 
 // ---- the tables --------------------------------------------------------------------------
+
+/// README's headline: one row per benchmark, from the finest run folder of each table
+/// (the cavity's most particles across, the exact solutions' finest N, the cylinder at
+/// D = 13.4 dx), against its reference, with the command that reproduces the folder.
+fn headline(src: &Source) -> Result<String> {
+    let mut md = Md::new(&["benchmark", "metric", "reference", "tangent", "command"]);
+    let cavity = match src.dir.join("cavity") {
+        d if d.is_dir() => numbered(&d, "re100-")?.numbered,
+        _ => Vec::new(),
+    };
+    if let Some((n, dir)) = cavity.last() {
+        let path = dir.join("summary.json");
+        let s = read_json(&path)?;
+        let e = |k: &str| fixed(opt(&s, &format!("errors.{k}")), 4);
+        md.rows.push(vec![
+            format!("lid-driven cavity, Re = 100, {n} x {n}"),
+            "centre-line L-inf error over U: u, v".into(),
+            "Ghia, Ghia & Shin (1982); target < 0.03".into(),
+            format!("{}, {}", e("u_centerline_linf"), e("v_centerline_linf")),
+            format!("`tangent run cavity-re100 --resolution {n}`"),
+        ]);
+    }
+    for (name, title, metric, flags) in [
+        (
+            "poiseuille",
+            "plane Poiseuille flow",
+            "velocity L-inf error over u_max",
+            "",
+        ),
+        (
+            "taylor-green",
+            "Taylor-Green vortex, Re = 100",
+            "velocity L-inf error over U; decay-rate error",
+            " --resolutions 20,40,80",
+        ),
+    ] {
+        let path = src.dir.join("exact").join(name).join("convergence.json");
+        if !path.is_file() {
+            continue;
+        }
+        let json = read_json(&path)?;
+        let Some(r) = json.as_array().and_then(|rows| rows.last()) else {
+            continue;
+        };
+        let n = num(r, &path, "spacings")?;
+        let mut value = sci(Some(num(r, &path, "velocity_linf_rel")?), 2);
+        if let Some(d) = opt(r, "decay_rate_error_rel") {
+            value += &format!("; {} %", sig(100.0 * d, 2));
+        }
+        md.rows.push(vec![
+            format!("{title}, N = {n}"),
+            metric.into(),
+            "the exact solution".into(),
+            value,
+            format!("`tangent validate {name}{flags}`"),
+        ]);
+    }
+    let path = src.dir.join("cylinder-201").join("cylinder.json");
+    if path.is_file() {
+        let json = read_json(&path)?;
+        for r in json.as_array().into_iter().flatten() {
+            let target = num(r, &path, "re_d")?.round();
+            if target != 20.0 && target != 40.0 {
+                continue;
+            }
+            let Ok(row) = serde_json::from_value::<CylinderRow>(r.clone()) else {
+                bail!("{}: a row without the cylinder's keys", path.display());
+            };
+            let lit = |values: &[(f64, String)]| {
+                values
+                    .iter()
+                    .map(|(v, s)| format!("{v} ({s})"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            md.rows.push(vec![
+                format!("cylinder, Re_D = {target}, D = 13.4 dx"),
+                "wake length L/D; drag coefficient C_D".into(),
+                format!(
+                    "L/D: {}; C_D: {}",
+                    lit(&row.wake_length_literature),
+                    lit(&row.drag_coefficient_literature)
+                ),
+                format!(
+                    "{}; {}",
+                    fixed(Some(row.wake_length_over_d), 3),
+                    fixed(Some(row.drag_coefficient), 3)
+                ),
+                format!(
+                    "`tangent validate cylinder --reynolds {target} --set resolution.particles=201 --set solver.preconditioner=two-level`"
+                ),
+            ]);
+        }
+    }
+    if md.rows.is_empty() {
+        return Ok(format!(
+            "Not measured: {} holds no run folder.\n",
+            src.shown
+        ));
+    }
+    Ok(md.render())
+}
 
 /// Lid-driven cavity, Re = 100: one run folder `re100-<N>` per resolution.
 fn cavity(src: &Source) -> Result<String> {

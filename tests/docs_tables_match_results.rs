@@ -61,6 +61,7 @@ fn a_changed_number_in_a_summary_changes_its_table() {
     let root = common::scratch("docs-tables");
     copy_tree(&common::repo().join("results"), &root.join("results"));
     copy_tree(&common::repo().join("docs"), &root.join("docs"));
+    std::fs::copy(common::repo().join("README.md"), root.join("README.md")).unwrap();
     let paths = paths_under(&root);
     assert_eq!(report::check(&paths).unwrap(), []);
 
@@ -78,19 +79,27 @@ fn a_changed_number_in_a_summary_changes_its_table() {
     std::fs::write(&path, serde_json::to_string_pretty(&summary).unwrap()).unwrap();
 
     let doc = root.join("docs/validation.md");
-    assert_eq!(
-        report::check(&paths).unwrap(),
-        [Drift {
+    let drift = report::check(&paths).unwrap();
+    assert!(
+        drift.contains(&Drift {
             doc: doc.clone(),
             table: "cavity-re100"
-        }]
+        }),
+        "{drift:?}"
+    );
+    // The README's headline reads the finest cavity run, which may be this one.
+    assert!(
+        drift
+            .iter()
+            .all(|d| d.table == "cavity-re100" || d.table == "headline"),
+        "{drift:?}"
     );
     let blocks = report::render(&paths).unwrap();
     let table = blocks.iter().find(|b| b.marker == "cavity-re100").unwrap();
     assert!(table.text.contains("| 0.5000 |"), "{}", table.text);
 
     let before = std::fs::read_to_string(&doc).unwrap();
-    assert_eq!(report::write(&paths).unwrap(), std::slice::from_ref(&doc));
+    assert!(report::write(&paths).unwrap().contains(&doc));
     let after = std::fs::read_to_string(&doc).unwrap();
     assert_eq!(prose(&after), prose(&before), "the prose is kept");
     assert!(after.contains(&table.text));

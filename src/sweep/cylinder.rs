@@ -6,7 +6,7 @@ use crate::validate::cylinder::literature;
 use serde::Serialize;
 
 /// One row of `tangent validate cylinder`.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct CylinderRow {
     pub case: String,
     pub re_d: f64,
