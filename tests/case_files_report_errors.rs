@@ -57,7 +57,11 @@ fn wrong_type_and_unknown_word() {
     let text = base().replace("density = 1000.0", "density = \"heavy\"");
     let e = refuse(&text, &[]);
     assert_eq!(e.line, Some(line_containing(&text, "heavy")));
-    assert!(e.message.contains("invalid type"), "{e}");
+    assert_eq!(e.key, "fluid.density");
+    assert!(
+        e.message.contains("expected a number") && e.message.contains("the string \"heavy\""),
+        "{e}"
+    );
     let text = base().replace("\"quintic-spline\"", "\"gaussian\"");
     let e = refuse(&text, &[]);
     assert_eq!(e.line, Some(line_containing(&text, "gaussian")));
@@ -148,7 +152,137 @@ fn overrides_name_the_key() {
         "{e}"
     );
     let e = refuse(&base(), &["walls[3].radius=1"]);
-    assert_eq!(e.key, "--set walls[3].radius=1");
+    assert_eq!(e.key, "walls[3].radius");
+    assert!(e.message.starts_with("--set walls[3].radius=1: "), "{e}");
+    let e = refuse(&base(), &["fluid.viscosity=thick"]);
+    assert_eq!((e.key.as_str(), e.line), ("fluid.viscosity", None));
+    assert_eq!(
+        e.to_string(),
+        "bad.toml: key `fluid.viscosity`: --set fluid.viscosity=thick: expected a number (the dynamic viscosity mu, Pa s), found the string \"thick\""
+    );
+    let e = refuse(&base(), &["fluid.density=-5"]);
+    assert!(e.message.starts_with("--set fluid.density=-5: "), "{e}");
+}
+
+#[test]
+fn a_viscosity_that_is_not_a_number_names_the_key_and_its_meaning() {
+    let text = base().replace("viscosity = 1.0e-3", "viscosity = \"thick\"");
+    let e = refuse(&text, &[]);
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "bad.toml:{}: key `fluid.viscosity`: expected a number (the dynamic viscosity mu, Pa s), found the string \"thick\"",
+            line_containing(&text, "thick")
+        )
+    );
+}
+
+#[test]
+fn unknown_words_list_the_allowed_ones() {
+    let text = base().replace("wall_treatment = \"mbt\"", "wall_treatment = \"glue\"");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "sph.wall_treatment");
+    assert_eq!(e.line, Some(line_containing(&text, "glue")));
+    assert!(
+        e.message.contains("`mbt`, `single-tangent`") && e.message.contains("\"glue\""),
+        "{e}"
+    );
+}
+
+#[test]
+fn unknown_keys_list_the_keys_allowed_there() {
+    let text = base().replace("particles = 121", "particles = 121\ncolour = 1");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "resolution.colour");
+    assert_eq!(e.line, Some(line_containing(&text, "colour")));
+    assert!(
+        e.message.contains(
+            "[resolution] are `particles`, `spacing`, `perturbation`, `perturbation_seed`"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn duplicate_keys_and_tables_are_named() {
+    let text = base().replace("viscosity = 1.0e-3", "viscosity = 1.0e-3\ndensity = 2.0");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "fluid.density");
+    assert_eq!(e.line, Some(line_containing(&text, "density = 2.0")));
+    assert!(e.message.contains("duplicate key"), "{e}");
+    let text = base().replace(
+        "top = { condition = \"no-slip\",",
+        "top = { condition = \"no-slip\", condition = \"free-slip\",",
+    );
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "domain.sides.top.condition");
+    let text = base().replace("[sph]", "[fluid]");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "fluid");
+    assert_eq!(e.line, Some(line_containing(&text, "kernel") - 1));
+}
+
+#[test]
+fn broken_syntax_names_the_line_and_the_key_where_one_is_written() {
+    let text = base().replace("viscosity = 1.0e-3", "viscosity =");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "fluid.viscosity");
+    assert_eq!(e.line, Some(line_containing(&text, "viscosity =")));
+    assert!(e.message.starts_with("not valid TOML: "), "{e}");
+    let text = base().replace("[sph]", "[sph");
+    let e = refuse(&text, &[]);
+    assert_eq!(
+        (e.key.as_str(), e.line),
+        ("", Some(line_containing(&text, "[sph")))
+    );
+}
+
+#[test]
+fn arrays_of_the_wrong_length_are_refused() {
+    let text = base().replace("max = [0.1, 0.1]", "max = [0.1, 0.1, 0.1]");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "domain.max");
+    assert_eq!(e.line, Some(line_containing(&text, "max =")));
+    assert!(e.message.contains("found an array of 3 values"), "{e}");
+    let e = refuse(&base(), &["domain.min=[0.0]"]);
+    assert_eq!(e.key, "domain.min");
+}
+
+#[test]
+fn missing_tables_and_empty_files_name_the_key() {
+    let e = refuse("", &[]);
+    assert_eq!((e.key.as_str(), e.line), ("name", Some(1)));
+    let text = base().replace("[time]", "[times]");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "times");
+    assert!(
+        e.message.contains("unknown field `times`") && e.message.contains("`time`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn non_utf8_bytes_are_refused_with_their_line() {
+    let mut bytes = base().into_bytes();
+    let at = base().find("1.0e-3").unwrap();
+    bytes[at] = 0xff;
+    let e = Scene::from_bytes("bad.toml", &bytes, &[])
+        .err()
+        .expect("refused");
+    assert_eq!(e.key, "fluid.viscosity");
+    assert_eq!(e.line, Some(line_containing(&base(), "viscosity =")));
+    assert!(e.message.contains("not UTF-8"), "{e}");
+}
+
+#[test]
+fn absurd_resolutions_are_refused_before_memory_runs_out() {
+    let e = refuse(&base(), &["resolution.particles=100000"]);
+    assert_eq!(e.key, "resolution.particles");
+    assert!(e.message.contains("50 million"), "{e}");
+    let text = base().replace("particles = 121", "spacing = 1e-300");
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "resolution.spacing");
+    assert_eq!(e.line, Some(line_containing(&text, "spacing")));
 }
 
 #[test]

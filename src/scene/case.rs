@@ -372,9 +372,21 @@ pub struct OutputSection {
     /// Write ParaView files on output steps.
     #[serde(default = "yes")]
     pub vtk: bool,
+    /// How the ParaView files store their arrays.
+    #[serde(default)]
+    pub vtk_format: VtkFormat,
     /// Simulated time between checkpoints, s (default: the output interval); the run
     /// also writes one when it stops.
     pub checkpoint_interval: Option<f64>,
+}
+
+/// The encoding of the ParaView files' data arrays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VtkFormat {
+    #[default]
+    Binary,
+    Ascii,
 }
 
 impl Default for OutputSection {
@@ -382,6 +394,7 @@ impl Default for OutputSection {
         OutputSection {
             interval: None,
             vtk: true,
+            vtk_format: VtkFormat::default(),
             checkpoint_interval: None,
         }
     }

@@ -1,12 +1,15 @@
 //! What the user describes: the case file, checked and resolved into a [`Scene`].
 //!
-//! Loading goes: TOML text -> [`case::CaseFile`] (unknown keys rejected, errors carry
-//! the line) -> `--set` overrides -> [`Scene::from_case`] (ranges and meaning checked,
-//! errors name the key and its line).
+//! Loading goes: bytes -> UTF-8 text -> [`case::CaseFile`] (types, words and unknown keys
+//! refused in the words of the [`keys`] registry) -> `--set` overrides ->
+//! [`Scene::from_case`] (ranges and meaning checked). Every refusal names the file, the
+//! line and the dotted key.
 
 pub mod case;
 pub mod error;
 pub mod geometry;
+pub mod keys;
+mod parse;
 
 use crate::sph::boundary::WallCondition;
 use crate::sph::domain::Domain;
@@ -19,6 +22,10 @@ pub use error::CaseError;
 use geometry::{Shape, Wall};
 use glam::DVec2;
 use std::path::Path;
+
+/// The most particles a scene's starting lattice may hold: beyond it the memory for one
+/// step alone runs to tens of gigabytes.
+pub const MAX_PARTICLES: f64 = 5e7;
 
 /// Published data a run is compared with.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -163,54 +170,28 @@ impl Scene {
     /// Loads a case file, applies `--set KEY=VALUE` overrides and checks it.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, CaseError> {
         let file = path.display().to_string();
-        let source = std::fs::read_to_string(path).map_err(|e| CaseError {
+        let bytes = std::fs::read(path).map_err(|e| CaseError {
             file: file.clone(),
             line: None,
             key: String::new(),
             message: format!("cannot read the case file: {e}"),
         })?;
-        Self::from_source(&file, &source, overrides)
+        Self::from_bytes(&file, &bytes, overrides)
+    }
+
+    /// As [`Scene::load`], from the bytes of a case file; `file` names it in errors.
+    pub fn from_bytes(file: &str, bytes: &[u8], overrides: &[String]) -> Result<Scene, CaseError> {
+        Self::from_source(file, parse::text_of(file, bytes)?, overrides)
     }
 
     /// As [`Scene::load`], from the text of a case file; `file` names it in errors.
     pub fn from_source(file: &str, source: &str, overrides: &[String]) -> Result<Scene, CaseError> {
-        let parse_error = |e: toml::de::Error, line_source: &str| {
-            let line = e.span().map(|s| {
-                line_source[..s.start.min(line_source.len())]
-                    .matches('\n')
-                    .count()
-                    + 1
-            });
-            CaseError {
-                file: file.to_string(),
-                line,
-                key: String::new(),
-                message: e.message().to_string(),
-            }
-        };
-        let case: CaseFile = toml::from_str(source).map_err(|e| parse_error(e, source))?;
-        let case = if overrides.is_empty() {
-            case
-        } else {
-            let mut table: toml::Table =
-                toml::from_str(source).map_err(|e| parse_error(e, source))?;
-            for o in overrides {
-                apply_override(&mut table, o).map_err(|message| CaseError {
-                    file: file.to_string(),
-                    line: None,
-                    key: format!("--set {o}"),
-                    message,
-                })?;
-            }
-            let text = toml::to_string(&table).expect("a TOML table serialises");
-            toml::from_str(&text).map_err(|e| {
-                let mut err = parse_error(e, &text);
-                err.line = None;
-                err.message = format!("after --set {}: {}", overrides.join(" "), err.message);
-                err
-            })?
-        };
-        Scene::from_case(file, source, case)
+        let case = parse::case_from_source(file, source)?;
+        if overrides.is_empty() {
+            return Scene::from_case(file, source, case);
+        }
+        let case = parse::case_with_overrides(file, source, overrides)?;
+        Scene::from_case(file, source, case).map_err(|e| parse::blame_override(e, overrides))
     }
 
     /// Checks ranges and meaning; `source` is only used to find lines for messages.
@@ -253,6 +234,12 @@ impl Scene {
             return Err(err(
                 "domain.max",
                 format!("expected max > min on both axes, found min {min} and max {max}"),
+            ));
+        }
+        if !(max - min).is_finite() {
+            return Err(err(
+                "domain.max",
+                format!("expected a domain of finite size, found min {min} and max {max}"),
             ));
         }
         let s = &case.domain.sides;
@@ -308,6 +295,23 @@ impl Scene {
             }
             (None, Some(dx)) => positive("resolution.spacing", dx)?,
         };
+        let lattice = (size / dx).floor() + DVec2::ONE;
+        if !(lattice.x * lattice.y <= MAX_PARTICLES) {
+            let key = if case.resolution.particles.is_some() {
+                "resolution.particles"
+            } else {
+                "resolution.spacing"
+            };
+            return Err(err(
+                key,
+                format!(
+                    "gives a {:.0} x {:.0} lattice, more than the {} million particles a scene may hold",
+                    lattice.x,
+                    lattice.y,
+                    MAX_PARTICLES / 1e6
+                ),
+            ));
+        }
         let perturbation = case.resolution.perturbation;
         if !(perturbation.is_finite() && (0.0..=0.3).contains(&perturbation)) {
             return Err(err(
