@@ -6,6 +6,8 @@ use std::fmt;
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseError {
     pub file: String,
+    /// The line in the file; none only where a `--set` override, not the file, holds the
+    /// value refused.
     pub line: Option<usize>,
     /// Dotted key, e.g. `fluid.viscosity` or `walls[1].radius`; empty for a syntax error.
     pub key: String,
@@ -40,6 +42,10 @@ pub fn line_of(source: &str, key: &str) -> Option<usize> {
         let header = if let Some(name) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]"))
         {
             let name = name.trim().to_string();
+            if name == key && best.is_none() {
+                // The array of tables itself: its first entry.
+                best = Some((0, n + 1));
+            }
             let k = array_counts.entry(name.clone()).or_insert(0);
             let p = format!("{name}[{k}]");
             *k += 1;
@@ -76,6 +82,12 @@ pub fn line_of(source: &str, key: &str) -> Option<usize> {
     best.map(|(_, line)| line)
 }
 
+/// The line of a key or of the nearest table around it ([`line_of`]); where the file has
+/// neither, its last line, after which the key would be written.
+pub fn line_or_end(source: &str, key: &str) -> usize {
+    line_of(source, key).unwrap_or_else(|| source.lines().count().max(1))
+}
+
 /// The line (1-based) that holds byte `offset` of `source`.
 pub fn line_at(source: &str, offset: usize) -> usize {
     let end = offset.min(source.len());
@@ -90,44 +102,55 @@ pub fn line_at(source: &str, offset: usize) -> usize {
 /// for `[fluid]`, `walls[1]` for the second `[[walls]]`, `fluid.density` for
 /// `density = ...` below `[fluid]`; empty where the line is neither.
 pub fn key_at_line(source: &str, line: usize) -> String {
-    let mut prefix = String::new();
+    // None below a header that is not a key: the table, and so the key, is unknown.
+    let mut prefix = Some(String::new());
     let mut array_counts: std::collections::HashMap<String, usize> = Default::default();
     for (n, raw) in source.lines().enumerate() {
         let text = raw.split('#').next().unwrap_or("").trim();
+        let here = n + 1 == line;
         let header = if let Some(name) = text.strip_prefix("[[").and_then(|l| l.strip_suffix("]]"))
         {
-            let name = name.trim().to_string();
-            let k = array_counts.entry(name.clone()).or_insert(0);
-            let p = format!("{name}[{k}]");
-            *k += 1;
-            Some(p)
+            Some(dotted_key(name).map(|name| {
+                let k = array_counts.entry(name.clone()).or_insert(0);
+                let p = format!("{name}[{k}]");
+                *k += 1;
+                p
+            }))
+        } else if let Some(rest) = text.strip_prefix('[') {
+            Some(rest.strip_suffix(']').and_then(dotted_key))
         } else {
-            text.strip_prefix('[')
-                .and_then(|l| l.strip_suffix(']'))
-                .map(|name| name.trim().to_string())
+            None
         };
-        let here = n + 1 == line;
         if let Some(p) = header {
             if here {
-                return p;
+                return p.unwrap_or_default();
             }
             prefix = p;
         } else if here {
-            let Some((lhs, _)) = text.split_once('=') else {
-                return String::new();
-            };
-            let lhs = lhs.trim().trim_matches('"');
-            if lhs.is_empty() || lhs.contains(char::is_whitespace) {
-                return String::new();
-            }
-            return if prefix.is_empty() {
-                lhs.to_string()
-            } else {
-                format!("{prefix}.{lhs}")
+            let key = text.split_once('=').and_then(|(lhs, _)| dotted_key(lhs));
+            return match (prefix, key) {
+                (Some(p), Some(k)) if p.is_empty() => k,
+                (Some(p), Some(k)) => format!("{p}.{k}"),
+                _ => String::new(),
             };
         }
     }
     String::new()
+}
+
+/// A TOML key as written (`a.b`, `"a".b`), dotted without quotes or spaces; none where it
+/// is not a key.
+fn dotted_key(written: &str) -> Option<String> {
+    let parts: Vec<&str> = written
+        .split('.')
+        .map(|p| p.trim().trim_matches('"'))
+        .collect();
+    let bare = |p: &str| {
+        !p.is_empty()
+            && p.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    };
+    parts.iter().all(|p| bare(p)).then(|| parts.join("."))
 }
 
 #[cfg(test)]
@@ -142,6 +165,9 @@ mod tests {
         assert_eq!(line_of(doc, "domain.sides.top.velocity"), Some(5));
         assert_eq!(line_of(doc, "walls[1].radius"), Some(9));
         assert_eq!(line_of(doc, "fluid"), Some(2));
+        assert_eq!(line_of(doc, "walls"), Some(6));
+        assert_eq!(line_of(doc, "scales.speed"), None);
+        assert_eq!(line_or_end(doc, "scales.speed"), 9);
     }
 
     #[test]
@@ -153,6 +179,11 @@ mod tests {
         assert_eq!(key_at_line(doc, 5), "walls[1]");
         assert_eq!(key_at_line(doc, 6), "walls[1].radius");
         assert_eq!(key_at_line(doc, 7), "");
+        let broken = "[domain][min = 1\nmax = 2\n[fluid]\n\"density\" = 3\nvis cosity = 4\n";
+        assert_eq!(key_at_line(broken, 1), "");
+        assert_eq!(key_at_line(broken, 2), "");
+        assert_eq!(key_at_line(broken, 4), "fluid.density");
+        assert_eq!(key_at_line(broken, 5), "");
         assert_eq!(line_at(doc, doc.find("radius").unwrap()), 6);
     }
 }

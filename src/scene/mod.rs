@@ -198,7 +198,7 @@ impl Scene {
     pub fn from_case(file: &str, source: &str, case: CaseFile) -> Result<Scene, CaseError> {
         let err = |key: &str, message: String| CaseError {
             file: file.to_string(),
-            line: error::line_of(source, key),
+            line: Some(error::line_or_end(source, key)),
             key: key.to_string(),
             message,
         };

@@ -2,7 +2,7 @@
 //! what the key is (from [`super::keys`]) and what was found there.
 
 use super::case::CaseFile;
-use super::error::{CaseError, key_at_line, line_at, line_of};
+use super::error::{CaseError, key_at_line, line_at, line_or_end};
 use super::keys::{self, Kind};
 use serde_path_to_error::Segment;
 
@@ -147,8 +147,7 @@ struct Origin<'a> {
 impl Origin<'_> {
     fn line(&self, span: Option<std::ops::Range<usize>>, key: &str) -> Option<usize> {
         let source = self.source?;
-        span.map(|s| line_at(source, s.start))
-            .or_else(|| line_of(source, key))
+        Some(span.map_or_else(|| line_or_end(source, key), |s| line_at(source, s.start)))
     }
 
     fn error(&self, line: Option<usize>, key: String, message: String) -> CaseError {
