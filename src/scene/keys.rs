@@ -142,7 +142,7 @@ pub const SECTIONS: &[Section] = &[
                 "",
                 Required,
                 "",
-                "the case's short name; the default output folder is out/<name>",
+                "the case's short name; the default output folder is `out/<name>`",
             ),
             key(
                 "description",
@@ -799,13 +799,13 @@ pub fn render_markdown() -> String {
         "<!-- Written by `tangent::scene::keys::render_markdown` from the key registry in src/scene/keys.rs; rewrite with `{BLESS}`. -->\n\n"
     ));
     md.push_str(
-        "A case is a TOML file in SI units. Every key below is all the parser accepts: any \
-         other key is refused with the keys allowed there. A key marked required inside an \
-         optional table is required where that table is present. `tangent run CASE --set \
-         KEY=VALUE` overrides any key, `walls[0].radius` reaching into `[[walls]]`. A \
-         refusal names the file, the line and the key: `case.toml:9: key \
-         `fluid.viscosity`: expected a number (the dynamic viscosity mu, Pa s), found the \
-         string \"thick\"`.\n",
+        "A case is a TOML file in SI units. The tables below list every key the parser \
+         accepts; any other key is refused, with the keys allowed in its table. A key \
+         marked required inside an optional table is required where that table is present. \
+         `--set KEY=VALUE` on the command line overrides any key (`walls[0].radius` reaches \
+         into `[[walls]]`). A refusal names the file, the line and the key, and says what \
+         the key is: ``case.toml:9: key `fluid.viscosity`: expected a number (the dynamic \
+         viscosity mu, Pa s), found the string \"thick\"``.\n",
     );
     for s in SECTIONS {
         let title = if s.header.is_empty() {
