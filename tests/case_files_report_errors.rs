@@ -262,13 +262,36 @@ fn missing_tables_and_empty_files_name_the_key() {
 }
 
 #[test]
+fn a_table_of_the_wrong_shape_lists_its_keys() {
+    let text = format!("walls = 3\n{}", base());
+    let e = refuse(&text, &[]);
+    assert_eq!((e.key.as_str(), e.line), ("walls", Some(1)));
+    assert!(
+        e.message
+            .contains("an array of tables [[walls]] with keys `shape`, `condition`")
+            && e.message.ends_with("found the integer 3"),
+        "{e}"
+    );
+    let text = format!("{}\n[walls]\nshape = \"circle\"\n", base());
+    let e = refuse(&text, &[]);
+    assert_eq!(e.key, "walls");
+    assert!(e.message.ends_with("found a table"), "{e}");
+    let e = refuse(&base(), &["fluid=5"]);
+    assert_eq!((e.key.as_str(), e.line), ("fluid", None));
+    assert!(
+        e.message.contains(
+            "the table [fluid] with keys `density`, `viscosity`, `body_force`, found the integer 5"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
 fn non_utf8_bytes_are_refused_with_their_line() {
     let mut bytes = base().into_bytes();
     let at = base().find("1.0e-3").unwrap();
     bytes[at] = 0xff;
-    let e = Scene::from_bytes("bad.toml", &bytes, &[])
-        .err()
-        .expect("refused");
+    let e = Scene::from_bytes("bad.toml", &bytes, &[]).expect_err("refused");
     assert_eq!(e.key, "fluid.viscosity");
     assert_eq!(e.line, Some(line_containing(&base(), "viscosity =")));
     assert!(e.message.contains("not UTF-8"), "{e}");

@@ -116,10 +116,9 @@ pub fn key_at_line(source: &str, line: usize) -> String {
                 *k += 1;
                 p
             }))
-        } else if let Some(rest) = text.strip_prefix('[') {
-            Some(rest.strip_suffix(']').and_then(dotted_key))
         } else {
-            None
+            text.strip_prefix('[')
+                .map(|rest| rest.strip_suffix(']').and_then(dotted_key))
         };
         if let Some(p) = header {
             if here {

@@ -740,7 +740,13 @@ pub fn lookup(dotted: &str) -> Option<&'static Key> {
 /// `walls[0]`) rather than a value; "" is the top level.
 pub fn is_table(dotted: &str) -> bool {
     let name = registry_name(dotted);
-    name.is_empty() || all().any(|k| k.name.starts_with(&format!("{name}.")))
+    name.is_empty() || all().any(|k| k.name.starts_with(&format!("{name}."))) || is_array(dotted)
+}
+
+/// Whether a dotted key names an array of tables (`walls`).
+pub fn is_array(dotted: &str) -> bool {
+    let name = registry_name(dotted);
+    !name.is_empty() && all().any(|k| k.name.starts_with(&format!("{name}[].")))
 }
 
 /// The keys allowed directly in a table, in order: `density`, `viscosity`, `body_force`

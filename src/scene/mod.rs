@@ -296,7 +296,8 @@ impl Scene {
             (None, Some(dx)) => positive("resolution.spacing", dx)?,
         };
         let lattice = (size / dx).floor() + DVec2::ONE;
-        if !(lattice.x * lattice.y <= MAX_PARTICLES) {
+        let count = lattice.x * lattice.y;
+        if !count.is_finite() || count > MAX_PARTICLES {
             let key = if case.resolution.particles.is_some() {
                 "resolution.particles"
             } else {

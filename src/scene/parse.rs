@@ -128,12 +128,20 @@ fn join(table: &str, key: &str) -> String {
 
 /// What a table-valued key expects: "the table [fluid] with keys `density`, ...".
 fn expected_table(key: &str) -> String {
-    let what = if keys::registry_name(key).ends_with("[]") || key == "walls" {
-        "an array of tables [[walls]]".to_string()
+    if keys::is_array(key) {
+        let entry = format!("{key}[0]");
+        format!(
+            "an array of tables {} with keys {}",
+            keys::table_label(&entry),
+            listed(&keys::children(&entry))
+        )
     } else {
-        format!("the table {}", keys::table_label(key))
-    };
-    format!("{what} with keys {}", listed(&keys::children(key)))
+        format!(
+            "the table {} with keys {}",
+            keys::table_label(key),
+            listed(&keys::children(key))
+        )
+    }
 }
 
 /// Where a document comes from: the case file itself (spans are offsets into `source`),
@@ -253,7 +261,7 @@ impl Origin<'_> {
             let name = join(table, k);
             match v {
                 toml::Value::Table(t) => self.check_lengths(t, &name)?,
-                toml::Value::Array(a) if keys::is_table(&format!("{name}[0]")) => {
+                toml::Value::Array(a) if keys::is_array(&name) => {
                     for (i, item) in a.iter().enumerate() {
                         if let toml::Value::Table(t) = item {
                             self.check_lengths(t, &format!("{name}[{i}]"))?;
