@@ -26,6 +26,16 @@
 //! The CPU backend ([`cpu`]) is the f64 reference; the GPU backend ([`gpu`], wgpu compute
 //! shaders, f32) runs the same plan with a CPU twin for every shader.
 //!
+//! # A run
+//!
+//! [`run::run`] steps a [`backend::Backend`] to the case's end (or a steady state, a step
+//! limit, a deadline, a stop request), writes the frames and checkpoints, and knows no
+//! case: what a run measures (the diagnostics, the cavity's centre lines against Ghia, the
+//! cylinder's wake and drag, exact-solution samples) is a [`probe::Probe`], whose state
+//! travels in the checkpoint. [`sweep`] runs a benchmark over resolutions or Reynolds
+//! numbers against the published data of [`validate`], and [`report`] writes the docs'
+//! tables from the run folders.
+//!
 //! # Library use
 //!
 //! A scene from TOML text (the schema of the files in `cases/`, [`scene::case`]), a few

@@ -35,8 +35,9 @@ impl HostSummary {
 
     /// One line: `Intel(R) Xeon(R) Processor, 2 CPU threads, x86_64, linux`.
     pub fn describe(&self) -> String {
+        let plural = if self.cpu_threads == 1 { "" } else { "s" };
         format!(
-            "{}, {} CPU threads, {}, {}",
+            "{}, {} CPU thread{plural}, {}, {}",
             self.cpu_model, self.cpu_threads, self.arch, self.os
         )
     }
