@@ -73,7 +73,7 @@ fn real_main() -> Result<ExitCode> {
     match cli.command {
         Command::Run(args) => return cli::run::main(args, &stop),
         Command::Plan(args) => cli::plan::main(args)?,
-        Command::Cases => cli::cases::main(),
+        Command::Cases => cli::cases::main()?,
         Command::Info => cli::info::main(),
         Command::Bench(args) => cli::bench::main(args)?,
         Command::Validate(args) => cli::validate::main(args, &stop)?,

@@ -123,6 +123,9 @@ pub fn resolve(case: &Path) -> Result<CaseText, CaseError> {
 impl Scene {
     /// As [`Scene::load`], with the case found by [`resolve`]: a file, or a shipped case.
     pub fn open(case: &Path, overrides: &[String]) -> Result<Scene, CaseError> {
+        if case.exists() {
+            return Scene::load(case, overrides);
+        }
         let text = resolve(case)?;
         Scene::from_source(&text.file, &text.source, overrides)
     }
