@@ -3,9 +3,8 @@
 //! criterion).
 
 use super::{Probe, ProbeError, Probing};
-use crate::cpu::{StepError, StepReport};
+use crate::cpu::StepReport;
 use crate::output::csv;
-use crate::output::summary::Summary;
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 
@@ -82,15 +81,6 @@ impl Probe for History {
             ],
             &self.rows,
         )?;
-        Ok(())
-    }
-
-    fn finish(
-        &mut self,
-        _run: &mut Probing,
-        _failure: Option<&StepError>,
-        _summary: &mut Summary,
-    ) -> Result<(), ProbeError> {
         Ok(())
     }
 

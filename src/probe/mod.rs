@@ -65,8 +65,8 @@ pub enum ProbeError {
     Io(#[from] std::io::Error),
 }
 
-/// A measurement a run makes. Every hook but [`Probe::finish`] has a default that does
-/// nothing, so a probe names only the points of a run it acts at.
+/// A measurement a run makes. Every hook has a default that does nothing, so a probe
+/// names only the points of a run it acts at, and how its state is saved.
 pub trait Probe {
     /// Its name: the key of its state in the checkpoint.
     fn name(&self) -> &'static str;
@@ -94,10 +94,12 @@ pub trait Probe {
     /// result to compare with a reference.
     fn finish(
         &mut self,
-        run: &mut Probing,
-        failure: Option<&StepError>,
-        summary: &mut Summary,
-    ) -> Result<(), ProbeError>;
+        _run: &mut Probing,
+        _failure: Option<&StepError>,
+        _summary: &mut Summary,
+    ) -> Result<(), ProbeError> {
+        Ok(())
+    }
     /// Its state, for the checkpoint.
     fn save(&self) -> serde_json::Value;
     /// Takes back a state that [`Probe::save`] wrote.
