@@ -1,7 +1,8 @@
 //! `tangent run` writes ParaView files, both centre lines as CSV, the PNG plot,
 //! diagnostics.csv, a checkpoint and a summary.json with every documented key; `tangent
 //! plan` prints the stages; a bad case exits non-zero with the file and key in the message;
-//! `tangent validate stability` tabulates every case under every treatment asked for.
+//! `tangent validate stability` tabulates every case under every treatment asked for, and
+//! its table holds every run of its folder.
 
 mod common;
 
@@ -246,6 +247,44 @@ fn validate_stability_tabulates_every_case_and_treatment() {
             .filter(|l| l.starts_with("cavity-cfl-limit,"))
             .count(),
         2
+    );
+    // A second sweep into the same folder adds its runs to the folder's table.
+    let again = tangent()
+        .args([
+            "validate",
+            "stability",
+            "--cases",
+            "cavity-perturbed",
+            "--treatments",
+            "mbt",
+            "--max-steps",
+            "2",
+            "--set",
+            "resolution.particles=21",
+            "--set",
+            "output.vtk=false",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let csv = std::fs::read_to_string(out.join("stability.csv")).unwrap();
+    let cases: Vec<&str> = csv
+        .lines()
+        .filter_map(|l| l.split(',').next())
+        .filter(|c| c.starts_with("cavity-"))
+        .collect();
+    assert_eq!(
+        cases,
+        ["cavity-perturbed", "cavity-cfl-limit", "cavity-cfl-limit"],
+        "{csv}"
     );
     let refused = tangent()
         .args(["validate", "cylinder", "--resolutions", "69"])

@@ -107,10 +107,42 @@ pub fn sweep(
             rows.push(StabilityRow::from_summary(case, t, &summary));
         }
     }
+    write_table(out, &folder_rows(out)?)?;
+    Ok(rows)
+}
+
+/// Every run `out` holds, this sweep's and earlier ones' (hard cases and treatments in
+/// their order): a folder's table describes all of it, so sweeps with different limits or
+/// resolutions can share one folder.
+fn folder_rows(out: &Path) -> Result<Vec<StabilityRow>, SweepError> {
+    let mut rows = Vec::new();
+    for case in HARD_CASES {
+        for t in WallTreatment::ALL {
+            let path = out.join(case).join(t.name()).join("summary.json");
+            if !path.is_file() {
+                continue;
+            }
+            let summary = std::fs::read_to_string(&path)
+                .map_err(|e| e.to_string())
+                .and_then(|text| {
+                    serde_json::from_str::<serde_json::Value>(&text).map_err(|e| e.to_string())
+                })
+                .map_err(|message| SweepError::Summary {
+                    path: path.clone(),
+                    message,
+                })?;
+            rows.push(StabilityRow::from_summary(case, t, &summary));
+        }
+    }
+    Ok(rows)
+}
+
+/// stability.csv.
+fn write_table(out: &Path, rows: &[StabilityRow]) -> Result<(), SweepError> {
     let mut text = String::from(
         "# hard cases under MBT and the seed's rival wall treatments\ncase,treatment,status,steps,simulated_time_s,max_divergence_error,rms_divergence_error,wall_crossings,ppe_unconverged_steps,min_spacing_over_dx,min_wall_distance_over_dx,kinetic_energy_max,ghia_u_linf,wall_time_s\n",
     );
-    for r in &rows {
+    for r in rows {
         text.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.case,
@@ -130,7 +162,7 @@ pub fn sweep(
         ));
     }
     crate::output::write_atomic(&out.join("stability.csv"), text.as_bytes())?;
-    Ok(rows)
+    Ok(())
 }
 
 /// The table `tangent validate stability` prints (Markdown, for the README).
