@@ -173,7 +173,8 @@ impl RunState {
             if c.ppe_coarse_fallback_steps == 0 {
                 bar.suspend(|| {
                     eprintln!(
-                        "warning: step {steps}: solver.preconditioner = \"two-level\" fell back to Jacobi alone ({why}); later steps that do are counted in summary.json's ppe_coarse_fallback_steps"
+                        "warning: step {steps}: solver.preconditioner = \"{}\" fell back to Jacobi alone ({why}); later steps that do are counted in summary.json's ppe_coarse_fallback_steps",
+                        scene.preconditioner.name()
                     )
                 });
             }

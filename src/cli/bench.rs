@@ -20,7 +20,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
     pub backends: Vec<String>,
     /// The pressure solve's preconditioners, each timed on every backend that runs it:
-    /// `jacobi`, `two-level` (CPU only) or both.
+    /// `jacobi`, `two-level` (CPU only), `multigrid` (CPU only), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "jacobi", value_parser = parse_preconditioner)]
     pub preconditioners: Vec<Preconditioner>,
     /// Untimed steps first, then timed ones.

@@ -42,7 +42,13 @@ pub fn parse_preconditioner(s: &str) -> Result<Preconditioner, String> {
     Preconditioner::ALL
         .into_iter()
         .find(|p| p.name() == s)
-        .ok_or_else(|| format!("unknown preconditioner `{s}`; expected jacobi or two-level"))
+        .ok_or_else(|| {
+            let words: Vec<&str> = Preconditioner::ALL.iter().map(|p| p.name()).collect();
+            format!(
+                "unknown preconditioner `{s}`; expected one of {}",
+                words.join(", ")
+            )
+        })
 }
 
 pub fn parse_treatment(s: &str) -> Result<WallTreatment, String> {

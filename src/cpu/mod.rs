@@ -3,6 +3,7 @@
 //! split into fixed chunks joined in order.
 
 pub mod ghosts;
+pub mod multigrid;
 pub mod neighbours;
 pub mod ppe;
 pub mod solver;

@@ -1,5 +1,6 @@
 //! The pressure Poisson equation as a symmetric system (DESIGN.md §4), its
-//! preconditioned conjugate gradient solver (Jacobi, or Jacobi plus a coarse correction),
+//! preconditioned conjugate gradient solver (Jacobi, Jacobi plus a coarse correction, or
+//! the V-cycle of `cpu::multigrid`),
 //! and faer's sparse Cholesky as the exact reference.
 //!
 //! Unknowns are the pressures of all particles. Row i is the Laplacian (Eq. 8) multiplied
@@ -9,6 +10,7 @@
 //! have no Dirichlet condition).
 //! A ghost of mother j couples i to j itself, so the sparsity is the neighbour lists'.
 
+use crate::cpu::multigrid::Multigrid;
 use crate::cpu::stages::Neighbourhood;
 use crate::sph::operators::laplacian_weight;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
@@ -62,6 +64,15 @@ impl Csr {
             .with_min_len(DOT_CHUNK)
             .enumerate()
             .for_each(|(i, yi)| *yi = self.row_dot(i, x));
+    }
+
+    /// Row i's columns and values, in column order.
+    pub fn row_entries(&self, i: usize) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let r = self.row(i);
+        self.col()[r.clone()]
+            .iter()
+            .copied()
+            .zip(self.val()[r].iter().copied())
     }
 
     /// Row i of A times x.
@@ -469,6 +480,33 @@ pub fn pcg_with(
     tolerance: f64,
     max_iterations: u32,
 ) -> PcgReport {
+    let preconditioning = match coarse {
+        Some(c) => Preconditioning::TwoLevel(c),
+        None => Preconditioning::Jacobi,
+    };
+    pcg_preconditioned(a, b, x, preconditioning, tolerance, max_iterations)
+}
+
+/// What `pcg_preconditioned` applies to each residual.
+#[derive(Clone, Copy)]
+pub enum Preconditioning<'p> {
+    /// The diagonal.
+    Jacobi,
+    /// The diagonal plus the exact coarse correction.
+    TwoLevel(&'p CoarseCorrection),
+    /// One V-cycle of the multigrid built for this matrix.
+    Multigrid(&'p Multigrid),
+}
+
+/// CG on A x = b with the given preconditioner, starting from `x` (warm start).
+pub fn pcg_preconditioned(
+    a: &Csr,
+    b: &[f64],
+    x: &mut [f64],
+    preconditioning: Preconditioning,
+    tolerance: f64,
+    max_iterations: u32,
+) -> PcgReport {
     let n = a.n();
     let mut b = b.to_vec();
     remove_mean(&mut b);
@@ -491,8 +529,10 @@ pub fn pcg_with(
     a.matvec(x, &mut r);
     r.par_iter_mut().zip(&b).for_each(|(ri, bi)| *ri = bi - *ri);
     let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
-    if let Some(c) = coarse {
-        c.add_to(&r, &mut z);
+    match preconditioning {
+        Preconditioning::Jacobi => {}
+        Preconditioning::TwoLevel(c) => c.add_to(&r, &mut z),
+        Preconditioning::Multigrid(m) => m.apply(a, &r, &mut z),
     }
     let mut d = z.clone();
     let mut q = vec![0.0; n];
@@ -540,12 +580,16 @@ pub fn pcg_with(
             .collect::<Vec<(f64, f64)>>()
             .iter()
             .fold((0.0, 0.0), |acc, v| (acc.0 + v.0, acc.1 + v.1));
-        let rz_new = match coarse {
-            Some(c) => {
+        let rz_new = match preconditioning {
+            Preconditioning::Jacobi => rz_new,
+            Preconditioning::TwoLevel(c) => {
                 c.add_to(&r, &mut z);
                 dot(&r, &z)
             }
-            None => rz_new,
+            Preconditioning::Multigrid(m) => {
+                m.apply(a, &r, &mut z);
+                dot(&r, &z)
+            }
         };
         let beta = rz_new / rz;
         rz = rz_new;

@@ -2,8 +2,9 @@
 //! crate docs, run in the plan's order.
 
 use crate::cpu::ghosts::{GhostLists, ghosts};
+use crate::cpu::multigrid::Multigrid;
 use crate::cpu::neighbours::{NeighbourLists, NeighbourOverflow};
-use crate::cpu::ppe::{self, PcgReport};
+use crate::cpu::ppe::{self, PcgReport, Preconditioning};
 use crate::cpu::stages::{self, Neighbourhood};
 use crate::particles::Particles;
 use crate::plan::{Plan, Stage};
@@ -20,8 +21,8 @@ pub struct StepReport {
     pub pcg: PcgReport,
     /// Fluid particles the wall-crossing guard put back this step.
     pub wall_crossings: usize,
-    /// Why the two-level preconditioner's coarse system could not be built this step, where
-    /// the case asks for it: the step's solve was Jacobi alone.
+    /// Why the two-level preconditioner's coarse system or the multigrid's levels could not
+    /// be built this step, where the case asks for them: the step's solve was Jacobi alone.
     pub coarse_fallback: Option<String>,
 }
 
@@ -217,21 +218,34 @@ impl CpuSolver {
         let div = stages::divergence(&nb, &v_star);
         let system = ppe::assemble(&nb, &div, dt, rho, force);
         let mut pressure = self.particles.pressure.clone();
-        // A coarse system that cannot be factorised leaves the solve to Jacobi alone: the
-        // same answer, in more iterations; the report says why.
-        let coarse = match s.preconditioner {
-            Preconditioner::Jacobi => None,
-            Preconditioner::TwoLevel => Some(ppe::CoarseCorrection::new(
-                &system.matrix,
-                &self.particles.position,
-                ppe::AGGREGATE_SPACINGS * s.dx,
-            )),
+        // Coarse levels that cannot be built leave the solve to Jacobi alone: the same
+        // answer, in more iterations; the report says why.
+        let cell = ppe::AGGREGATE_SPACINGS * s.dx;
+        let position = &self.particles.position;
+        let (two_level, multigrid) = match s.preconditioner {
+            Preconditioner::Jacobi => (None, None),
+            Preconditioner::TwoLevel => (
+                Some(ppe::CoarseCorrection::new(&system.matrix, position, cell)),
+                None,
+            ),
+            Preconditioner::Multigrid => {
+                (None, Some(Multigrid::new(&system.matrix, position, cell)))
+            }
         };
-        let pcg = ppe::pcg_with(
+        let preconditioning = match (&two_level, &multigrid) {
+            (Some(Ok(c)), _) => Preconditioning::TwoLevel(c),
+            (_, Some(Ok(m))) => Preconditioning::Multigrid(m),
+            _ => Preconditioning::Jacobi,
+        };
+        let coarse_fallback = match (&two_level, &multigrid) {
+            (Some(Err(why)), _) | (_, Some(Err(why))) => Some(why.clone()),
+            _ => None,
+        };
+        let pcg = ppe::pcg_preconditioned(
             &system.matrix,
             &system.rhs,
             &mut pressure,
-            coarse.as_ref().and_then(|c| c.as_ref().ok()),
+            preconditioning,
             s.tolerance,
             s.max_iterations,
         );
@@ -265,7 +279,7 @@ impl CpuSolver {
             dt,
             pcg,
             wall_crossings: crossings.len(),
-            coarse_fallback: coarse.and_then(Result::err),
+            coarse_fallback,
         })
     }
 }

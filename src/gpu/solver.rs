@@ -118,9 +118,10 @@ impl GpuSolver {
         choice: &AdapterChoice,
     ) -> Result<GpuSolver, GpuError> {
         if scene.preconditioner != Preconditioner::Jacobi {
-            return Err(GpuError::NotOnGpu(
-                "solver.preconditioner = \"two-level\" (CPU only; the GPU's is \"jacobi\")".into(),
-            ));
+            return Err(GpuError::NotOnGpu(format!(
+                "solver.preconditioner = \"{}\" (CPU only; the GPU's is \"jacobi\")",
+                scene.preconditioner.name()
+            )));
         }
         let ctx = GpuContext::new(choice)?;
         let plan = Plan::for_scene(&scene);

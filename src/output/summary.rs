@@ -31,8 +31,8 @@ pub struct Summary {
     pub ppe_iterations_mean: f64,
     pub ppe_iterations_max: u32,
     pub ppe_unconverged_steps: u64,
-    /// Steps where solver.preconditioner = "two-level" could not build its coarse system
-    /// and the solve ran on Jacobi alone.
+    /// Steps where solver.preconditioner = "two-level" or "multigrid" could not build its
+    /// coarse levels and the solve ran on Jacobi alone.
     pub ppe_coarse_fallback_steps: u64,
     pub ppe_final_residual: f64,
     pub wall_crossings: u64,

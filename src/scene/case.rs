@@ -331,16 +331,25 @@ pub enum Preconditioner {
     /// The diagonal plus an exact coarse solve on aggregates of 2 x 2 spacings (additive
     /// two-level): iterations nearly independent of the resolution. CPU only.
     TwoLevel,
+    /// One V-cycle of aggregation multigrid on the cell grid (2 x 2 cells per aggregate,
+    /// level after level): iterations flat with the resolution at a cost linear in the
+    /// particles. CPU only.
+    Multigrid,
 }
 
 impl Preconditioner {
-    pub const ALL: [Preconditioner; 2] = [Preconditioner::Jacobi, Preconditioner::TwoLevel];
+    pub const ALL: [Preconditioner; 3] = [
+        Preconditioner::Jacobi,
+        Preconditioner::TwoLevel,
+        Preconditioner::Multigrid,
+    ];
 
     /// The case file's word for it.
     pub fn name(self) -> &'static str {
         match self {
             Preconditioner::Jacobi => "jacobi",
             Preconditioner::TwoLevel => "two-level",
+            Preconditioner::Multigrid => "multigrid",
         }
     }
 }

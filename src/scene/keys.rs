@@ -605,11 +605,11 @@ pub const SECTIONS: &[Section] = &[
             ),
             key(
                 "solver.preconditioner",
-                Words(&["jacobi", "two-level"]),
+                Words(&["jacobi", "two-level", "multigrid"]),
                 "",
                 Value("\"jacobi\""),
                 "",
-                "the conjugate gradient's preconditioner: the diagonal (both backends), or the diagonal plus an exact coarse solve on 2 x 2-spacing aggregates (CPU only)",
+                "the conjugate gradient's preconditioner: the diagonal (both backends), the diagonal plus an exact coarse solve on 2 x 2-spacing aggregates (CPU only), or a multigrid V-cycle on aggregates of 2 x 2 cells, level after level (CPU only)",
             ),
         ],
     },

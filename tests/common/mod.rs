@@ -207,3 +207,15 @@ pub fn binary_frame(path: &Path) -> (String, Vec<FrameArray>) {
         .collect();
     (xml, arrays)
 }
+
+/// The pressure system of the solver's next step, as the step assembles it.
+pub fn pressure_system(solver: &tangent::cpu::CpuSolver) -> tangent::cpu::ppe::PressureSystem {
+    use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
+    let (nl, gl) = solver.neighbourhood().unwrap();
+    let s = &solver.scene;
+    let nb = Neighbourhood::of(solver, &nl, &gl);
+    let dt = solver.next_dt();
+    let v_star = viscous(&nb, s.nu(), s.body_force, dt);
+    let div = divergence(&nb, &v_star);
+    tangent::cpu::ppe::assemble(&nb, &div, dt, s.density, s.body_force)
+}
