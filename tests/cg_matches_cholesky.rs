@@ -109,34 +109,43 @@ fn two_level_preconditioner_changes_iterations_not_the_flow() {
 }
 
 #[test]
-fn the_gpu_refuses_the_two_level_preconditioner() {
-    let scene = common::cavity(&[
-        "resolution.particles=21",
-        "solver.preconditioner=\"two-level\"",
-    ]);
-    let err = tangent::run::make_backend(
-        scene.clone(),
-        tangent::run::BackendChoice::Gpu,
-        None,
-        None,
-        &|_| {},
-    )
-    .err()
-    .expect("the GPU backend refuses it");
-    assert!(err.to_string().contains("solver.preconditioner"), "{err}");
-    // `auto` says why and runs on the CPU.
-    let notes = std::cell::RefCell::new(Vec::new());
-    let backend =
-        tangent::run::make_backend(scene, tangent::run::BackendChoice::Auto, None, None, &|n| {
-            notes.borrow_mut().push(n.to_string())
-        })
+fn the_gpu_refuses_the_cpu_only_preconditioners() {
+    for preconditioner in ["two-level", "multigrid"] {
+        let scene = common::cavity(&[
+            "resolution.particles=21",
+            &format!("solver.preconditioner=\"{preconditioner}\""),
+        ]);
+        let err = tangent::run::make_backend(
+            scene.clone(),
+            tangent::run::BackendChoice::Gpu,
+            None,
+            None,
+            &|_| {},
+        )
+        .err()
+        .expect("the GPU backend refuses it");
+        let message = err.to_string();
+        assert!(
+            message.contains("solver.preconditioner") && message.contains(preconditioner),
+            "{message}"
+        );
+        // `auto` says why and runs on the CPU.
+        let notes = std::cell::RefCell::new(Vec::new());
+        let backend = tangent::run::make_backend(
+            scene,
+            tangent::run::BackendChoice::Auto,
+            None,
+            None,
+            &|n| notes.borrow_mut().push(n.to_string()),
+        )
         .expect("auto falls back to the CPU");
-    assert_eq!(backend.name(), "cpu");
-    assert!(
-        notes.borrow()[0].contains("solver.preconditioner"),
-        "{:?}",
-        notes.borrow()
-    );
+        assert_eq!(backend.name(), "cpu");
+        assert!(
+            notes.borrow()[0].contains("solver.preconditioner"),
+            "{:?}",
+            notes.borrow()
+        );
+    }
 }
 
 #[test]

@@ -417,3 +417,79 @@ fn remove_mean(x: &mut [f64]) {
     let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
     x.iter_mut().for_each(|v| *v -= mean);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpu::ppe::{Preconditioning, pcg_preconditioned};
+
+    /// A chain of `n` unknowns one spacing apart with unit couplings.
+    fn chain(n: usize, extra: usize) -> Csr {
+        let (mut ptr, mut col, mut val) = (vec![0u32], Vec::new(), Vec::new());
+        for i in 0..n + extra {
+            if i < n {
+                let left = i > 0;
+                let right = i + 1 < n;
+                if left {
+                    col.push(i as u32 - 1);
+                    val.push(-1.0);
+                }
+                col.push(i as u32);
+                val.push(left as u8 as f64 + right as u8 as f64);
+                if right {
+                    col.push(i as u32 + 1);
+                    val.push(-1.0);
+                }
+            }
+            ptr.push(col.len() as u32);
+        }
+        let symbolic = SymbolicSparseColMat::new_checked(n + extra, n + extra, ptr, None, col);
+        Csr {
+            matrix: SparseColMat::new(symbolic, val),
+        }
+    }
+
+    #[test]
+    fn an_aggregate_without_couplings_is_left_out() {
+        // 600 unknowns in a chain and one far away with no couplings: its aggregate is
+        // left out on the first level, and the chain's solve is unaffected.
+        let a = chain(600, 1);
+        let mut position: Vec<DVec2> = (0..600).map(|i| DVec2::new(i as f64, 0.0)).collect();
+        position.push(DVec2::new(1000.0, 0.0));
+        let mg = Multigrid::new(&a, &position, 2.0).unwrap();
+        let first = &mg.levels()[0];
+        assert_eq!(first.rows(), 300);
+        assert_eq!(first.aggregate_of[600], u32::MAX);
+        assert!(mg.coarsest_rows() <= COARSEST_ROWS);
+        let mean = (0..600).map(|i| (i as f64).sin()).sum::<f64>() / 600.0;
+        let b: Vec<f64> = (0..601)
+            .map(|i| {
+                if i < 600 {
+                    (i as f64).sin() - mean
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let mut x = vec![0.0; 601];
+        let r = pcg_preconditioned(&a, &b, &mut x, Preconditioning::Multigrid(&mg), 1e-10, 200);
+        assert!(r.converged, "{r:?}");
+        let mut ax = vec![0.0; 601];
+        a.matvec(&x, &mut ax);
+        for i in 0..600 {
+            assert!(
+                (ax[i] - b[i]).abs() < 1e-8,
+                "row {i}: {} against {}",
+                ax[i],
+                b[i]
+            );
+        }
+    }
+
+    #[test]
+    fn no_couplings_at_all_is_an_error() {
+        let a = chain(0, 300);
+        let position: Vec<DVec2> = (0..300).map(|i| DVec2::new(3.0 * i as f64, 0.0)).collect();
+        assert!(Multigrid::new(&a, &position, 2.0).is_err());
+    }
+}
