@@ -1,11 +1,16 @@
 //! Throughput of one CPU step of the cavity (particle-steps per second) and of its
-//! stages (the pressure solve with either preconditioner), at two resolutions. Run with `cargo bench --bench cpu_step`.
+//! stages (the pressure solve with each preconditioner, and one multigrid V-cycle), at two
+//! resolutions. Run with `cargo bench --bench cpu_step`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::path::Path;
 use tangent::Scene;
 use tangent::cpu::CpuSolver;
-use tangent::cpu::ppe::{AGGREGATE_SPACINGS, CoarseCorrection, assemble, pcg, pcg_with};
+use tangent::cpu::multigrid::Multigrid;
+use tangent::cpu::ppe::{
+    AGGREGATE_SPACINGS, CoarseCorrection, Preconditioning, assemble, pcg, pcg_preconditioned,
+    pcg_with,
+};
 use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
 
 fn cavity(n: u32) -> CpuSolver {
@@ -85,6 +90,38 @@ fn stages(c: &mut Criterion) {
                 s.max_iterations,
             )
         })
+    });
+    // The multigrid's levels (aggregates, Galerkin products, the coarsest factorisation)
+    // are rebuilt every step too.
+    group.bench_function("pcg_warm_multigrid", |b| {
+        b.iter(|| {
+            let mg = Multigrid::new(
+                &sys.matrix,
+                &solver.particles.position,
+                AGGREGATE_SPACINGS * s.dx,
+            )
+            .unwrap();
+            let mut p = solver.particles.pressure.clone();
+            pcg_preconditioned(
+                &sys.matrix,
+                &sys.rhs,
+                &mut p,
+                Preconditioning::Multigrid(&mg),
+                s.tolerance,
+                s.max_iterations,
+            )
+        })
+    });
+    // One V-cycle alone, the unit a device version is compared by.
+    let mg = Multigrid::new(
+        &sys.matrix,
+        &solver.particles.position,
+        AGGREGATE_SPACINGS * s.dx,
+    )
+    .unwrap();
+    let mut z = vec![0.0; sys.rhs.len()];
+    group.bench_function("multigrid_cycle", |b| {
+        b.iter(|| mg.apply(&sys.matrix, &sys.rhs, &mut z))
     });
     group.finish();
 }
