@@ -52,9 +52,9 @@ fn check(name: &str, solver: &CpuSolver) {
                 seen[i as usize] += 1;
             }
         }
-        for i in 0..n {
+        for (i, &count) in seen.iter().enumerate() {
             let kept = level.aggregate_of[i] != u32::MAX;
-            assert_eq!(seen[i], kept as usize, "{name}, level {l}: unknown {i}");
+            assert_eq!(count, kept as usize, "{name}, level {l}: unknown {i}");
             if !kept {
                 // Left out: no coupling to any kept unknown.
                 for (j, v) in fine.row_entries(i) {
@@ -81,25 +81,26 @@ fn check(name: &str, solver: &CpuSolver) {
                 row
             })
             .collect();
-        let mut ap = vec![vec![0.0; m]; n];
-        for i in 0..n {
-            for k in 0..n {
-                if a[i][k] != 0.0 {
-                    for h in 0..m {
-                        ap[i][h] += a[i][k] * p[k][h];
+        let ap: Vec<Vec<f64>> = a
+            .iter()
+            .map(|row| {
+                let mut out = vec![0.0; m];
+                for (k, &v) in row.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+                    for (o, pk) in out.iter_mut().zip(&p[k]) {
+                        *o += v * pk;
                     }
                 }
-            }
-        }
+                out
+            })
+            .collect();
         let coarse = dense(&level.matrix);
         let largest = coarse.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-        for g in 0..m {
-            for h in 0..m {
-                let want: f64 = (0..n).map(|i| p[i][g] * ap[i][h]).sum();
+        for (g, row) in coarse.iter().enumerate() {
+            for (h, &got) in row.iter().enumerate() {
+                let want: f64 = p.iter().zip(&ap).map(|(pi, api)| pi[g] * api[h]).sum();
                 assert!(
-                    (coarse[g][h] - want).abs() <= 1e-13 * largest,
-                    "{name}, level {l}: A_c[{g}][{h}] = {} but P^T A P gives {want}",
-                    coarse[g][h]
+                    (got - want).abs() <= 1e-13 * largest,
+                    "{name}, level {l}: A_c[{g}][{h}] = {got} but P^T A P gives {want}"
                 );
             }
         }
