@@ -32,13 +32,12 @@ fn wrap(p: vec2<f32>) -> vec2<f32> {
 // corners (a corner's bisector tangent would let a particle slip past it), then the
 // nearest, ties to the lower index. Returns n_total when i has no wall neighbour.
 fn nearest_wall(i: u32, r: vec2<f32>) -> u32 {
-    let row = i * (CAPACITY + 1u);
-    let count = neighbours[row];
+    let span = row_span(i, params.n_total);
     var best = params.n_total;
     var best_corner = 2u;
     var best_r2 = 3.4e38;
-    for (var k = 0u; k < count; k++) {
-        let w = neighbours[row + 1u + k];
+    for (var e = span.x; e < span.y; e++) {
+        let w = neighbours[e];
         if w < params.n_fluid {
             continue;
         }

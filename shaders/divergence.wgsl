@@ -24,10 +24,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let h = params.h;
     let vi = velocity[i];
     var div = 0.0;
-    let row = i * (CAPACITY + 1u);
-    let count = neighbours[row];
-    for (var k = 0u; k < count; k++) {
-        let j = neighbours[row + 1u + k];
+    let span = row_span(i, params.n_total);
+    for (var e = span.x; e < span.y; e++) {
+        let j = neighbours[e];
         let r = min_image(position[i] - position[j], params);
         var vj = velocity[j];
         if j >= params.n_fluid {

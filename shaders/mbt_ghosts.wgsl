@@ -26,16 +26,16 @@ fn inside(d: vec2<f32>, s: f32) -> bool {
 fn visit(i: u32, write: bool, first: u32) -> u32 {
     let s = kernel_support(params.h) * (1.0 - 1e-5);
     let front = 1e-5 * s;
-    let row = i * (CAPACITY + 1u);
-    let count = neighbours[row];
+    let span = row_span(i, params.n_total);
+    let count = span.y - span.x;
     let pi = position[i];
     var n = 0u;
     // The single tangent: the nearest wall particle, ties to the lower index (GhostRule).
     var only = 0xffffffffu;
     if SINGLE_TANGENT {
         var best = 3.4e38;
-        for (var kb = 1u; kb <= count; kb++) {
-            let b = neighbours[row + kb];
+        for (var e = span.x; e < span.y; e++) {
+            let b = neighbours[e];
             if b < params.n_fluid {
                 continue;
             }
@@ -51,7 +51,7 @@ fn visit(i: u32, write: bool, first: u32) -> u32 {
         // kj = 0 is the particle itself: its own mirror images are ghosts too.
         var j = i;
         if kj > 0u {
-            j = neighbours[row + kj];
+            j = neighbours[span.x + kj - 1u];
         }
         if j >= params.n_fluid {
             continue;
@@ -63,8 +63,8 @@ fn visit(i: u32, write: bool, first: u32) -> u32 {
         var images = 0u;
         let rounds = select(1u, 2u, write);
         for (var round = 0u; round < rounds; round++) {
-            for (var kb = 1u; kb <= count; kb++) {
-                let b = neighbours[row + kb];
+            for (var e = span.x; e < span.y; e++) {
+                let b = neighbours[e];
                 if b < params.n_fluid || (SINGLE_TANGENT && b != only) {
                     continue;
                 }

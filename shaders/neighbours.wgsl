@@ -1,10 +1,12 @@
 // Cell sort and neighbour lists. `cell_keys` bins each particle and counts per cell;
 // after the scan of the counts, `scatter` places particles by cell and `sort_cells` puts
 // each cell's particles in index order, so the result is the stable counting sort of the
-// CPU whatever order the atomics took. `build_lists` scans the 3 x 3 cells around each
-// particle and writes its row [count, neighbours in index order]; a row that overflows
-// raises `overflow`. CPU twins: cpu::neighbours::CellGrid::build and
-// NeighbourLists::build.
+// CPU whatever order the atomics took. The lists are compressed rows (shared/rows.wgsl):
+// `count_lists` scans the 3 x 3 cells around each particle and writes its count into the
+// offsets, a prefix scan turns the counts into offsets with the total in entry n, and
+// `fill_lists` walks the cells again and writes each row in index order. A total beyond
+// the buffer writes no row (the host reads the total and grows the buffer). CPU twins:
+// cpu::neighbours::CellGrid::build and NeighbourLists::build.
 
 struct GridParams {
     origin: vec2<f32>,
@@ -24,7 +26,6 @@ struct GridParams {
 @group(0) @binding(4) var<storage, read_write> cursor: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read_write> order: array<u32>;
 @group(0) @binding(6) var<storage, read_write> neighbours: array<u32>;
-@group(0) @binding(7) var<storage, read_write> overflow: array<atomic<u32>>;
 
 fn coord(p: vec2<f32>) -> vec2<i32> {
     let c = vec2<i32>(floor((p - gp.origin) * gp.inv_cell));
@@ -93,21 +94,16 @@ fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-@compute @workgroup_size(64)
-fn build_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
-    if i >= gp.n {
-        return;
-    }
+// Walks the 3 x 3 cells around particle i and counts its neighbours; writes them from
+// entry `first` on when `write`.
+fn walk(i: u32, write: bool, first: u32) -> u32 {
     let p = position[i];
     let c = coord(p);
     let d = vec2<i32>(gp.dims);
-    let row = i * (CAPACITY + 1u);
     // The support test keeps a margin suited to f32 (pairs closer to the support radius
     // than that carry no weight).
     let s = gp.support * (1.0 - 1e-5);
     var count = 0u;
-    var found = 0u;
     for (var dy = -1; dy <= 1; dy++) {
         for (var dx = -1; dx <= 1; dx++) {
             var x = c.x + dx;
@@ -132,27 +128,51 @@ fn build_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
                 }
                 let r = grid_min_image(p - position[j]);
                 if dot(r, r) < s * s {
-                    if count < CAPACITY {
-                        neighbours[row + 1u + count] = j;
-                        count += 1u;
+                    if write {
+                        neighbours[first + count] = j;
                     }
-                    found += 1u;
+                    count += 1u;
                 }
             }
         }
     }
+    return count;
+}
+
+@compute @workgroup_size(64)
+fn count_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i > gp.n {
+        return;
+    }
+    // Entry n stays 0, so that after the scan it holds the rows' total.
+    if i == gp.n {
+        neighbours[i] = 0u;
+        return;
+    }
+    neighbours[i] = walk(i, false, 0u);
+}
+
+@compute @workgroup_size(64)
+fn fill_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= gp.n {
+        return;
+    }
+    let base = gp.n + 1u;
+    if base + neighbours[gp.n] > arrayLength(&neighbours) {
+        return;
+    }
+    let first = base + neighbours[i];
+    let count = walk(i, true, first);
     // Index order, as on the CPU: insertion sort of the row.
-    for (var u = 1u; u < count; u++) {
-        let v = neighbours[row + 1u + u];
+    for (var u = first + 1u; u < first + count; u++) {
+        let v = neighbours[u];
         var t = u;
-        while t > 0u && neighbours[row + t] > v {
-            neighbours[row + 1u + t] = neighbours[row + t];
+        while t > first && neighbours[t - 1u] > v {
+            neighbours[t] = neighbours[t - 1u];
             t -= 1u;
         }
-        neighbours[row + 1u + t] = v;
-    }
-    neighbours[row] = count;
-    if found > CAPACITY {
-        atomicMax(&overflow[0], found);
+        neighbours[t] = v;
     }
 }

@@ -41,18 +41,18 @@ fn dv(i: u32) -> u32 { return 3u * pp.n + i; }
 fn qv(i: u32) -> u32 { return 4u * pp.n + i; }
 
 // Row i of A times the vector starting at `base`.
+// (The coefficients share the rows' layout: entry i is the diagonal.)
 fn row_times(i: u32, base: u32) -> f32 {
-    let row = i * (CAPACITY + 1u);
-    var acc = coeff[row] * vectors[base + i];
-    let count = neighbours[row];
-    for (var k = 0u; k < count; k++) {
-        acc += coeff[row + 1u + k] * vectors[base + neighbours[row + 1u + k]];
+    var acc = coeff[i] * vectors[base + i];
+    let span = row_span(i, pp.n);
+    for (var e = span.x; e < span.y; e++) {
+        acc += coeff[e] * vectors[base + neighbours[e]];
     }
     return acc;
 }
 
 fn inv_diag(i: u32) -> f32 {
-    let d = coeff[i * (CAPACITY + 1u)];
+    let d = coeff[i];
     return select(0.0, 1.0 / d, d > 0.0);
 }
 

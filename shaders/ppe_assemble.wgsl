@@ -1,5 +1,6 @@
-// The pressure Poisson system on the neighbour lists: row i of the coefficients is laid
-// out as row i of the lists, [diagonal, coefficient of neighbour 0, ...]; each coupling is
+// The pressure Poisson system on the neighbour lists: the coefficients share the rows'
+// layout (shared/rows.wgsl), entry i < n the diagonal of row i and each pair's entry the
+// coefficient of that neighbour; each coupling is
 // a = -V_i V_j 2 W' r / (r^2 + eta^2), a ghost of mother j adds to j's slot. The
 // right-hand side overwrites the divergence in place. CPU twin: cpu::ppe::assemble.
 
@@ -21,8 +22,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let h = params.h;
     let vi = volume[i];
-    let row = i * (CAPACITY + 1u);
-    let count = neighbours[row];
+    let span = row_span(i, params.n_total);
     let fluid = i < params.n_fluid;
     var diag = 0.0;
     var b = 0.0;
@@ -30,11 +30,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if !fluid {
         n = walls[i - params.n_fluid].normal;
     }
-    for (var k = 0u; k < count; k++) {
-        let j = neighbours[row + 1u + k];
+    for (var e = span.x; e < span.y; e++) {
+        let j = neighbours[e];
         let r = min_image(position[i] - position[j], params);
         let a = -vi * volume[j] * laplacian_weight(length(r), h, params.softening);
-        coeff[row + 1u + k] = -a;
+        coeff[e] = -a;
         diag += a;
         if !fluid {
             // Wall row: the discrete normal derivative equals rho F . n.
@@ -53,15 +53,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                 // The particle's own mirror: p_i - p_g adds nothing.
                 continue;
             }
-            for (var k = 0u; k < count; k++) {
-                if neighbours[row + 1u + k] == gh.mother {
-                    coeff[row + 1u + k] -= a;
+            for (var e = span.x; e < span.y; e++) {
+                if neighbours[e] == gh.mother {
+                    coeff[e] -= a;
                     break;
                 }
             }
             diag += a;
         }
     }
-    coeff[row] = diag;
+    coeff[i] = diag;
     div_rhs[i] = b;
 }

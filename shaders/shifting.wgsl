@@ -47,10 +47,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // Columns of grad v: d v / dx and d v / dy.
     var gx = vec2<f32>(0.0);
     var gy = vec2<f32>(0.0);
-    let row = i * (CAPACITY + 1u);
-    let count = neighbours[row];
-    for (var k = 0u; k < count; k++) {
-        let j = neighbours[row + 1u + k];
+    let span = row_span(i, params.n_total);
+    for (var e = span.x; e < span.y; e++) {
+        let j = neighbours[e];
         let g = grad_w(min_image(position[i] - position[j], params), h) * volume[j];
         grad_c += g;
         var vj = v_star[j];
@@ -83,8 +82,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         var best = 0xffffffffu;
         var r_near = vec2<f32>(0.0);
         var n_near = vec2<f32>(0.0);
-        for (var k = 0u; k < count; k++) {
-            let j = neighbours[row + 1u + k];
+        for (var e = span.x; e < span.y; e++) {
+            let j = neighbours[e];
             if j < params.n_fluid {
                 continue;
             }

@@ -52,10 +52,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     var a = vec2<f32>(0.0);
-    let row = i * (CAPACITY + 1u);
-    let count = neighbours[row];
-    for (var k = 0u; k < count; k++) {
-        let j = neighbours[row + 1u + k];
+    let span = row_span(i, params.n_total);
+    for (var e = span.x; e < span.y; e++) {
+        let j = neighbours[e];
         if j < params.n_fluid {
             continue;
         }

@@ -36,8 +36,6 @@ struct Ghost {
 
 // 0: quintic spline (seed Eq. 1), 1: cubic spline, 2: Wendland C2.
 override KERNEL: u32 = 0u;
-// Neighbour slots per particle; row i is [count, index 0, ..., index CAPACITY - 1].
-override CAPACITY: u32 = 64u;
 
 const PI: f32 = 3.14159265358979;
 

@@ -61,6 +61,7 @@ pub fn storage<T: Pod>(
     } else {
         bytes
     };
+    ctx.hold(contents.len() as u64);
     Ok(ctx
         .device
         .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -74,12 +75,40 @@ pub fn storage<T: Pod>(
 }
 
 pub fn uniform<T: Pod>(ctx: &GpuContext, label: &str, value: &T) -> wgpu::Buffer {
+    ctx.hold(std::mem::size_of::<T>() as u64);
     ctx.device
         .create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
             contents: bytemuck::bytes_of(value),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         })
+}
+
+/// A zeroed storage buffer of `bytes` (a multiple of 4, at least 4).
+pub fn zeroed(ctx: &GpuContext, label: &str, bytes: u64) -> Result<wgpu::Buffer, GpuError> {
+    ctx.check_size(label, bytes)?;
+    Ok(plain(
+        ctx,
+        label,
+        bytes,
+        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+    ))
+}
+
+/// A buffer the solver keeps (wgpu zeroes it), counted in [`GpuContext::allocated`].
+pub fn plain(
+    ctx: &GpuContext,
+    label: &str,
+    bytes: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    ctx.hold(bytes);
+    ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: bytes,
+        usage,
+        mapped_at_creation: false,
+    })
 }
 
 /// Copies `len` elements of `buffer` back to the host (waits for the GPU).

@@ -6,6 +6,7 @@
 //! 128 MiB).
 
 use serde::Serialize;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// Storage buffers of the widest pass (`shifting`).
@@ -87,6 +88,8 @@ pub struct GpuContext {
     /// The first validation error or device loss, reported by [`GpuContext::wait`]
     /// instead of wgpu's default panic.
     failure: Arc<Mutex<Option<String>>>,
+    /// Bytes of the buffers made through [`crate::gpu::buffers`] and still held.
+    allocated: AtomicU64,
 }
 
 /// Vulkan, Metal and DX12 (WGPU_BACKEND overrides): GL's compute is not worth its set-up
@@ -232,15 +235,35 @@ impl GpuContext {
             limits,
             timestamps,
             failure,
+            allocated: AtomicU64::new(0),
         })
+    }
+
+    /// The most bytes one storage binding (and one buffer) may hold.
+    pub fn binding_limit(&self) -> u64 {
+        self.limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size)
+    }
+
+    /// Device memory the solver's buffers hold, in bytes (staging copies of a moment left
+    /// out).
+    pub fn allocated(&self) -> u64 {
+        self.allocated.load(Ordering::Relaxed)
+    }
+
+    pub(crate) fn hold(&self, bytes: u64) {
+        self.allocated.fetch_add(bytes, Ordering::Relaxed);
+    }
+
+    /// What a buffer that is being replaced held.
+    pub(crate) fn release(&self, bytes: u64) {
+        self.allocated.fetch_sub(bytes, Ordering::Relaxed);
     }
 
     /// Checks that one buffer of `bytes` fits the device.
     pub fn check_size(&self, what: &str, bytes: u64) -> Result<(), GpuError> {
-        let limit = self
-            .limits
-            .max_storage_buffer_binding_size
-            .min(self.limits.max_buffer_size);
+        let limit = self.binding_limit();
         if bytes > limit {
             return Err(GpuError::TooLarge {
                 what: what.to_string(),

@@ -54,26 +54,9 @@ pub struct GpuSolver {
     state: GpuState,
     scales: Scales,
     params: StepParams,
-    search: NeighbourSearch,
-    reorder: Reorder,
-    ghosts: Option<MbtGhosts>,
-    /// The rival treatments' wall repulsion, where the plan has it.
-    wall_force: Option<WallForcePass>,
-    fringe: Option<FringePass>,
-    /// The fringe's x-force, where the plan has a drive and a fringe (the drag's momentum
-    /// balance).
-    fringe_force: Option<FringeForce>,
-    viscous: (Viscous, wgpu::BindGroup),
-    divergence: (Divergence, wgpu::BindGroup),
-    assemble: (PpeAssemble, wgpu::BindGroup),
-    pcg: (Pcg, PcgBuffers, wgpu::BindGroup),
-    projection: (Projection, wgpu::BindGroup),
-    speed_projected: MaxSpeed,
-    shifting: Option<Shifting>,
-    advection: Advection,
-    speed_new: MaxSpeed,
-    /// The flow drive's state and its reduction, where the plan has it.
-    drive: Option<(FlowDrive, MeanVelocity)>,
+    passes: Passes,
+    /// The flow drive's state, where the plan has it.
+    drive: Option<FlowDrive>,
     /// The fluid's mean velocity after the last step (SI), the drive's input.
     mean_velocity: f64,
     /// The body force of the last step, m/s^2.
@@ -93,8 +76,115 @@ pub struct GpuSolver {
     reorder_every: u64,
     max_speed: f64,
     crossings_seen: u32,
+    /// Steps redone because the neighbour rows outgrew their buffer.
+    pub rows_regrown: u64,
     pub time: f64,
     pub steps: u64,
+}
+
+/// The passes of a step: all that binds the neighbour rows, made again when they grow.
+struct Passes {
+    search: NeighbourSearch,
+    reorder: Reorder,
+    ghosts: Option<MbtGhosts>,
+    /// The rival treatments' wall repulsion, where the plan has it.
+    wall_force: Option<WallForcePass>,
+    fringe: Option<FringePass>,
+    /// The fringe's x-force, where the plan has a drive and a fringe (the drag's momentum
+    /// balance).
+    fringe_force: Option<FringeForce>,
+    viscous: (Viscous, wgpu::BindGroup),
+    divergence: (Divergence, wgpu::BindGroup),
+    assemble: (PpeAssemble, wgpu::BindGroup),
+    pcg: (Pcg, PcgBuffers, wgpu::BindGroup),
+    projection: (Projection, wgpu::BindGroup),
+    speed_projected: MaxSpeed,
+    shifting: Option<Shifting>,
+    advection: Advection,
+    speed_new: MaxSpeed,
+    /// The fluid's mean velocity, the flow drive's input, where the plan has a drive.
+    mean: Option<MeanVelocity>,
+    /// Device bytes their own buffers hold.
+    bytes: u64,
+}
+
+impl Passes {
+    fn new(
+        ctx: &GpuContext,
+        scene: &Scene,
+        plan: &Plan,
+        state: &GpuState,
+        scales: Scales,
+    ) -> Result<Passes, GpuError> {
+        let before = ctx.allocated();
+        let kind = scene.kernel.kind;
+        let search = NeighbourSearch::new(ctx, scene, state)?;
+        let reorder = Reorder::new(ctx, state, &search.order)?;
+        let ghosts = match scene.wall_treatment.ghost_rule() {
+            Some(rule) if plan.has_ghosts() => Some(MbtGhosts::new(ctx, kind, state, rule)?),
+            _ => None,
+        };
+        let wall_force = scene
+            .wall_force()
+            .filter(|_| plan.has_wall_force())
+            .map(|f| WallForcePass::new(ctx, kind, state, f, scales));
+        let fringe = scene
+            .fringe
+            .filter(|_| plan.has(Stage::Fringe))
+            .map(|f| FringePass::new(ctx, kind, state, f, scales));
+        let viscous = Viscous::new(ctx, kind);
+        let viscous_bind = viscous.bind(ctx, state);
+        let divergence = Divergence::new(ctx, kind);
+        let divergence_bind = divergence.bind(ctx, state);
+        let assemble = PpeAssemble::new(ctx, kind);
+        let assemble_bind = assemble.bind(ctx, state);
+        let pcg = Pcg::new(ctx);
+        let pcg_buffers = pcg.buffers(ctx, state.n_total)?;
+        let pcg_bind = pcg.bind(ctx, state, &pcg_buffers);
+        let projection = Projection::new(ctx, kind);
+        let projection_bind = projection.bind(ctx, state);
+        let speed_projected = MaxSpeed::new(ctx, &state.v_star, state.n_total)?;
+        let shifting = plan.has(Stage::Shifting).then(|| {
+            Shifting::new(
+                ctx,
+                kind,
+                state,
+                ShiftParams::of(scene),
+                scales.length,
+                speed_projected.result(),
+            )
+        });
+        let advection = Advection::new(ctx, kind, state);
+        let speed_new = MaxSpeed::new(ctx, &state.velocity, state.n_total)?;
+        let has_drive = scene.drive.is_some() && plan.has(Stage::FlowDrive);
+        let mean = match has_drive {
+            true => Some(MeanVelocity::new(ctx, state)?),
+            false => None,
+        };
+        let fringe_force = match scene.fringe.filter(|_| fringe.is_some() && has_drive) {
+            Some(f) => Some(FringeForce::new(ctx, state, f, scales)?),
+            None => None,
+        };
+        Ok(Passes {
+            search,
+            reorder,
+            ghosts,
+            wall_force,
+            fringe,
+            fringe_force,
+            viscous: (viscous, viscous_bind),
+            divergence: (divergence, divergence_bind),
+            assemble: (assemble, assemble_bind),
+            pcg: (pcg, pcg_buffers, pcg_bind),
+            projection: (projection, projection_bind),
+            speed_projected,
+            shifting,
+            advection,
+            speed_new,
+            mean,
+            bytes: ctx.allocated() - before,
+        })
+    }
 }
 
 fn gpu_error(step: u64, e: GpuError) -> StepError {
@@ -133,56 +223,10 @@ impl GpuSolver {
         let gl = mbt_ghosts(&host, &nl, &scene.domain, support);
         let state = GpuState::upload(&ctx, &scene, &host, &nl, &gl, 0.0)?;
         let scales = Scales::of(&scene);
-        let kind = scene.kernel.kind;
-        let cap = state.capacity;
-        let search = NeighbourSearch::new(&ctx, &scene, &state)?;
-        let reorder = Reorder::new(&ctx, &state, &search.order)?;
-        let ghosts = match scene.wall_treatment.ghost_rule() {
-            Some(rule) if plan.has_ghosts() => Some(MbtGhosts::new(&ctx, kind, &state, rule)?),
-            _ => None,
-        };
-        let wall_force = scene
-            .wall_force()
-            .filter(|_| plan.has_wall_force())
-            .map(|f| WallForcePass::new(&ctx, kind, &state, f, scales));
-        let fringe = scene
-            .fringe
-            .filter(|_| plan.has(Stage::Fringe))
-            .map(|f| FringePass::new(&ctx, kind, &state, f, scales));
-        let viscous = Viscous::new(&ctx, kind, cap);
-        let viscous_bind = viscous.bind(&ctx, &state);
-        let divergence = Divergence::new(&ctx, kind, cap);
-        let divergence_bind = divergence.bind(&ctx, &state);
-        let assemble = PpeAssemble::new(&ctx, kind, cap);
-        let assemble_bind = assemble.bind(&ctx, &state);
-        let pcg = Pcg::new(&ctx, cap);
-        let pcg_buffers = pcg.buffers(&ctx, state.n_total)?;
-        let pcg_bind = pcg.bind(&ctx, &state, &pcg_buffers);
-        let projection = Projection::new(&ctx, kind, cap);
-        let projection_bind = projection.bind(&ctx, &state);
-        let speed_projected = MaxSpeed::new(&ctx, &state.v_star, state.n_total)?;
-        let shifting = plan.has(Stage::Shifting).then(|| {
-            Shifting::new(
-                &ctx,
-                kind,
-                &state,
-                ShiftParams::of(&scene),
-                scales.length,
-                speed_projected.result(),
-            )
-        });
-        let advection = Advection::new(&ctx, kind, &state);
-        let speed_new = MaxSpeed::new(&ctx, &state.velocity, state.n_total)?;
+        let passes = Passes::new(&ctx, &scene, &plan, &state, scales)?;
         let status = buffers::storage(&ctx, "status", &[0u32; 8], wgpu::BufferUsages::empty())?;
         let snapshot = Snapshot::new(&ctx, &state);
-        let drive = match scene.drive.filter(|_| plan.has(Stage::FlowDrive)) {
-            Some(d) => Some((d, MeanVelocity::new(&ctx, &state)?)),
-            None => None,
-        };
-        let fringe_force = match scene.fringe.filter(|_| fringe.is_some() && drive.is_some()) {
-            Some(f) => Some(FringeForce::new(&ctx, &state, f, scales)?),
-            None => None,
-        };
+        let drive = scene.drive.filter(|_| plan.has(Stage::FlowDrive));
         let fluid_mass = host.fluid_mass();
         let mean_velocity = host.mean_velocity().x;
         let force = scene.body_force;
@@ -196,21 +240,7 @@ impl GpuSolver {
             state,
             scales,
             params,
-            search,
-            reorder,
-            ghosts,
-            wall_force,
-            fringe,
-            fringe_force,
-            viscous: (viscous, viscous_bind),
-            divergence: (divergence, divergence_bind),
-            assemble: (assemble, assemble_bind),
-            pcg: (pcg, pcg_buffers, pcg_bind),
-            projection: (projection, projection_bind),
-            speed_projected,
-            shifting,
-            advection,
-            speed_new,
+            passes,
             drive,
             mean_velocity,
             force,
@@ -224,9 +254,35 @@ impl GpuSolver {
             reorder_every: REORDER_EVERY,
             max_speed,
             crossings_seen: 0,
+            rows_regrown: 0,
             time,
             steps: 0,
         })
+    }
+
+    /// Device memory the solver's buffers hold, in bytes.
+    pub fn device_bytes(&self) -> u64 {
+        self.ctx.allocated()
+    }
+
+    /// Makes the neighbour rows' buffers as small as they may be, so that the next step
+    /// outgrows them and grows them again: for tests of the growth.
+    pub fn shrink_rows(&mut self) -> Result<(), GpuError> {
+        self.regrow(0)
+    }
+
+    /// New row buffers for rows of `total` entries, and the passes that bind them.
+    fn regrow(&mut self, total: u32) -> Result<(), GpuError> {
+        self.state.grow_rows(&self.ctx, total)?;
+        self.ctx.release(self.passes.bytes);
+        self.passes = Passes::new(
+            &self.ctx,
+            &self.scene,
+            &self.plan,
+            &self.state,
+            self.scales,
+        )?;
+        Ok(())
     }
 
     pub fn adapter_name(&self) -> String {
@@ -241,6 +297,21 @@ impl GpuSolver {
     }
 
     pub fn step(&mut self) -> Result<StepReport, StepError> {
+        let drive = self.drive;
+        loop {
+            if let Some(report) = self.attempt()? {
+                return Ok(report);
+            }
+            // The rows outgrew their buffer: the state is restored and the buffer grown,
+            // and the step starts again from the same drive.
+            self.drive = drive;
+            self.rows_regrown += 1;
+        }
+    }
+
+    /// One step, or None where the neighbour rows outgrew their buffer (the state is then
+    /// restored and the buffer grown).
+    fn attempt(&mut self) -> Result<Option<StepReport>, StepError> {
         let step = self.steps + 1;
         let dt = self.next_dt();
         let s = &self.scene;
@@ -255,7 +326,7 @@ impl GpuSolver {
         } else {
             DVec2::ZERO
         };
-        if let Some((d, _)) = self.drive.as_mut() {
+        if let Some(d) = self.drive.as_mut() {
             force.x = d.force(self.mean_velocity, dt);
         }
         self.force = force;
@@ -265,6 +336,7 @@ impl GpuSolver {
             .queue
             .write_buffer(&self.state.params, 0, bytemuck::bytes_of(&self.params));
         let st = &self.state;
+        let ps = &self.passes;
         let clock = self
             .clock
             .as_ref()
@@ -279,44 +351,44 @@ impl GpuSolver {
         mark(&mut encoder, 0);
         // The sort of the step before is current until this step's search replaces it.
         if step > 1 && self.reorder_every > 0 && (step - 1).is_multiple_of(self.reorder_every) {
-            self.reorder.record(&mut encoder, st);
+            ps.reorder.record(&mut encoder, st);
         }
         mark(&mut encoder, 1);
-        self.search.record(&mut encoder);
+        ps.search.record(&mut encoder);
         mark(&mut encoder, 2);
-        if let Some(g) = &self.ghosts {
+        if let Some(g) = &ps.ghosts {
             g.record(&mut encoder);
         }
         mark(&mut encoder, 3);
-        self.viscous.0.record(&mut encoder, &self.viscous.1, st);
+        ps.viscous.0.record(&mut encoder, &ps.viscous.1, st);
         // Timed with the viscous stage: all of them make v*.
-        if let Some(w) = &self.wall_force {
+        if let Some(w) = &ps.wall_force {
             w.record(&mut encoder);
         }
-        if let Some(f) = &self.fringe {
+        if let Some(f) = &ps.fringe {
             f.record(&mut encoder);
         }
         // From the velocities the fringe has just read, before the projection replaces them.
-        if let Some(f) = &self.fringe_force {
+        if let Some(f) = &ps.fringe_force {
             f.record(&mut encoder);
         }
         mark(&mut encoder, 4);
-        self.divergence
+        ps.divergence
             .0
-            .record(&mut encoder, &self.divergence.1, st);
+            .record(&mut encoder, &ps.divergence.1, st);
         mark(&mut encoder, 5);
-        self.assemble.0.record(&mut encoder, &self.assemble.1, st);
+        ps.assemble.0.record(&mut encoder, &ps.assemble.1, st);
         mark(&mut encoder, 6);
         self.ctx.queue.submit([encoder.finish()]);
         let tolerance = s.tolerance.max(GPU_TOLERANCE_FLOOR);
-        let pcg = self
+        let pcg = ps
             .pcg
             .0
             .solve(
                 &self.ctx,
                 st,
-                &self.pcg.1,
-                &self.pcg.2,
+                &ps.pcg.1,
+                &ps.pcg.2,
                 PcgLimits {
                     tolerance,
                     max_iterations: s.max_iterations,
@@ -327,13 +399,13 @@ impl GpuSolver {
 
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         mark(&mut encoder, 7);
-        self.projection
+        ps.projection
             .0
-            .record(&mut encoder, &self.projection.1, st);
+            .record(&mut encoder, &ps.projection.1, st);
         mark(&mut encoder, 8);
-        match &self.shifting {
+        match &ps.shifting {
             Some(shifting) => {
-                self.speed_projected.record(&mut encoder);
+                ps.speed_projected.record(&mut encoder);
                 shifting.record(&mut encoder, st);
             }
             None => {
@@ -348,21 +420,21 @@ impl GpuSolver {
             }
         }
         mark(&mut encoder, 9);
-        self.advection.record(&mut encoder, st);
+        ps.advection.record(&mut encoder, st);
         mark(&mut encoder, 10);
-        self.speed_new.record(&mut encoder);
+        ps.speed_new.record(&mut encoder);
         mark(&mut encoder, 11);
-        encoder.copy_buffer_to_buffer(self.speed_new.result(), 0, &self.status, 0, 4);
+        encoder.copy_buffer_to_buffer(ps.speed_new.result(), 0, &self.status, 0, 4);
         encoder.copy_buffer_to_buffer(&st.crossings, 0, &self.status, 4, 4);
-        encoder.copy_buffer_to_buffer(&self.search.overflow, 0, &self.status, 8, 4);
-        if let Some(g) = &self.ghosts {
+        ps.search.copy_total(&mut encoder, &self.status, 8);
+        if let Some(g) = &ps.ghosts {
             encoder.copy_buffer_to_buffer(&g.overflow, 0, &self.status, 12, 4);
         }
-        if let Some((_, mean)) = &self.drive {
+        if let Some(mean) = &ps.mean {
             mean.record(&mut encoder);
             encoder.copy_buffer_to_buffer(mean.result(), 0, &self.status, 16, 12);
         }
-        if let Some(f) = &self.fringe_force {
+        if let Some(f) = &ps.fringe_force {
             encoder.copy_buffer_to_buffer(f.result(), 0, &self.status, 28, 4);
         }
         self.ctx.queue.submit([encoder.finish()]);
@@ -377,15 +449,14 @@ impl GpuSolver {
             c.collect(&self.ctx).map_err(|e| gpu_error(step, e))?;
         }
         let max_speed = f32::from_bits(status[0]) as f64 * self.scales.speed;
-        let failure = if status[2] > 0 {
-            Some(StepError::Gpu {
-                step,
-                message: format!(
-                    "neighbour search: a particle has {} neighbours, more than the capacity {} (particles are clustering)",
-                    status[2], st.capacity
-                ),
-            })
-        } else if status[3] > 0 {
+        if !ps.search.fits(status[2]) {
+            let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+            self.snapshot.restore(&mut encoder, st);
+            self.ctx.queue.submit([encoder.finish()]);
+            self.regrow(status[2]).map_err(|e| gpu_error(step, e))?;
+            return Ok(None);
+        }
+        let failure = if status[3] > 0 {
             Some(StepError::Gpu {
                 step,
                 message: format!(
@@ -427,7 +498,7 @@ impl GpuSolver {
         }
         self.max_speed = max_speed;
         self.forcing = self.drive.as_ref().map(|_| {
-            let fringe = self.fringe_force.as_ref().map_or(0.0, |_| {
+            let fringe = self.passes.fringe_force.as_ref().map_or(0.0, |_| {
                 FringeForce::si(f32::from_bits(status[7]), self.scene.density, self.scales)
             });
             force.x * self.fluid_mass + fringe
@@ -436,12 +507,12 @@ impl GpuSolver {
         self.crossings_seen = status[1];
         self.time += dt;
         self.steps = step;
-        Ok(StepReport {
+        Ok(Some(StepReport {
             dt,
             pcg,
             wall_crossings: crossings as usize,
             coarse_fallback: None,
-        })
+        }))
     }
 
     /// Goes on from a checkpoint's state (f32 on the device: not bit for bit).
@@ -452,7 +523,7 @@ impl GpuSolver {
     ) -> Result<GpuSolver, GpuError> {
         let mut s = Self::from_state(scene, state.particles, state.time, choice)?;
         s.steps = state.steps;
-        if let (Some((d, _)), Some(i)) = (s.drive.as_mut(), state.drive_integral) {
+        if let (Some(d), Some(i)) = (s.drive.as_mut(), state.drive_integral) {
             d.integral = i;
         }
         Ok(s)
@@ -460,7 +531,7 @@ impl GpuSolver {
 
     /// The flow drive's integral term, where the plan has a drive.
     pub fn drive_integral(&self) -> Option<f64> {
-        self.drive.as_ref().map(|(d, _)| d.integral)
+        self.drive.as_ref().map(|d| d.integral)
     }
 
     /// The error of a failed step, naming the first particle (host index) whose velocity

@@ -32,10 +32,17 @@ impl Scales {
     }
 }
 
+/// Entries of the row buffers for rows of `needed` entries (offsets included): an eighth
+/// more, as the rows' total drifts from step to step and a total beyond the room costs the
+/// step again, as far as the device's binding limit allows.
+fn row_room(ctx: &GpuContext, needed: u64) -> Result<u64, GpuError> {
+    ctx.check_size("neighbour rows", 4 * needed)?;
+    Ok((needed + needed / 8 + 1024).min(ctx.binding_limit() / 4))
+}
+
 pub struct GpuState {
     pub n_fluid: u32,
     pub n_total: u32,
-    pub capacity: u32,
     /// The host's copy of what `params` holds.
     pub step: StepParams,
     pub params: wgpu::Buffer,
@@ -43,6 +50,11 @@ pub struct GpuState {
     pub velocity: wgpu::Buffer,
     pub volume: wgpu::Buffer,
     pub walls: wgpu::Buffer,
+    /// The neighbour lists as compressed rows (CSR) in one buffer: entries 0..=n are the
+    /// row offsets, counted from entry n + 1 where the rows' entries start, so that row i
+    /// is entries n + 1 + offsets[i] .. n + 1 + offsets[i + 1], its neighbours in index
+    /// order (the order of [`NeighbourLists::of`]); entry n holds the rows' total. The
+    /// entries beyond the total are room for the next steps (shaders/shared/rows.wgsl).
     pub neighbours: wgpu::Buffer,
     pub ghost_start: wgpu::Buffer,
     pub ghosts: wgpu::Buffer,
@@ -50,7 +62,8 @@ pub struct GpuState {
     pub pressure: wgpu::Buffer,
     /// div v* in, then the PPE right-hand side over it.
     pub divergence: wgpu::Buffer,
-    /// PPE coefficients, rows laid out as `neighbours`: [diagonal, off-diagonals].
+    /// PPE coefficients in the layout of `neighbours`: entry i < n the diagonal of row i,
+    /// each pair's entry the coefficient of that neighbour.
     pub coeff: wgpu::Buffer,
     /// Shifting displacement dr of the step.
     pub shift: wgpu::Buffer,
@@ -120,14 +133,19 @@ impl GpuState {
                 corner: u32::from(*corner),
             })
             .collect();
-        let cap = nl.capacity;
-        let mut rows = vec![0u32; p.len() * (cap + 1)];
-        for i in 0..p.len() {
-            let row = &mut rows[i * (cap + 1)..(i + 1) * (cap + 1)];
+        let n = p.len();
+        let total: usize = (0..n).map(|i| nl.of(i).len()).sum();
+        let room = row_room(ctx, n as u64 + 1 + total as u64)?;
+        let mut rows = vec![0u32; room as usize];
+        let mut at = 0u32;
+        for i in 0..n {
+            rows[i] = at;
             let list = nl.of(i);
-            row[0] = list.len() as u32;
-            row[1..=list.len()].copy_from_slice(list);
+            let start = n + 1 + at as usize;
+            rows[start..start + list.len()].copy_from_slice(list);
+            at += list.len() as u32;
         }
+        rows[n] = at;
         let ghosts: Vec<GpuGhost> = gl
             .ghosts
             .iter()
@@ -166,7 +184,6 @@ impl GpuState {
         Ok(GpuState {
             n_fluid: p.n_fluid as u32,
             n_total: p.len() as u32,
-            capacity: cap as u32,
             step: params,
             params: buffers::uniform(ctx, "params", &params),
             position: buffers::storage(ctx, "position", &position, none)?,
@@ -179,12 +196,53 @@ impl GpuState {
             v_star: buffers::storage(ctx, "v_star", &velocity, none)?,
             pressure: buffers::storage(ctx, "pressure", &pressure, none)?,
             divergence: buffers::storage(ctx, "divergence", &vec![0.0f32; p.len()], none)?,
-            coeff: buffers::storage(ctx, "coeff", &vec![0.0f32; rows.len()], none)?,
+            coeff: buffers::zeroed(ctx, "coeff", 4 * room)?,
             shift: buffers::storage(ctx, "shift", &vec![[0.0f32; 2]; p.len()], none)?,
             position_next: buffers::storage(ctx, "position_next", &position, none)?,
             crossings: buffers::storage(ctx, "crossings", &[0u32], none)?,
             id: buffers::storage(ctx, "id", &(0..p.len() as u32).collect::<Vec<_>>(), none)?,
         })
+    }
+
+    /// Replaces the row buffers by larger ones, for rows of `total` entries (what the
+    /// search found when they outgrew the buffers); their contents are rebuilt every step,
+    /// and what binds them must be made again.
+    pub fn grow_rows(&mut self, ctx: &GpuContext, total: u32) -> Result<(), GpuError> {
+        let room = row_room(ctx, self.n_total as u64 + 1 + total as u64)?;
+        ctx.release(self.neighbours.size() + self.coeff.size());
+        self.neighbours = buffers::zeroed(ctx, "neighbours", 4 * room)?;
+        self.coeff = buffers::zeroed(ctx, "coeff", 4 * room)?;
+        Ok(())
+    }
+
+    /// The neighbour rows back from the device (the whole buffer: for tests), row i the
+    /// neighbours of particle i.
+    pub fn read_rows(&self, ctx: &GpuContext) -> Result<Vec<Vec<u32>>, GpuError> {
+        let rows: Vec<u32> = buffers::read(ctx, &self.neighbours, self.held())?;
+        Ok(self.spans(&rows).map(|(a, b)| rows[a..b].to_vec()).collect())
+    }
+
+    /// The PPE coefficients back (scaled units; the whole buffers: for tests): each row's
+    /// diagonal, and its coefficients in the order of its neighbours.
+    pub fn read_coefficients(&self, ctx: &GpuContext) -> Result<Vec<(f32, Vec<f32>)>, GpuError> {
+        let rows: Vec<u32> = buffers::read(ctx, &self.neighbours, self.held())?;
+        let coeff: Vec<f32> = buffers::read(ctx, &self.coeff, self.held())?;
+        Ok(self
+            .spans(&rows)
+            .enumerate()
+            .map(|(i, (a, b))| (coeff[i], coeff[a..b].to_vec()))
+            .collect())
+    }
+
+    /// Entries the row buffers hold.
+    fn held(&self) -> usize {
+        (self.neighbours.size() / 4) as usize
+    }
+
+    /// Where each row's entries lie in `rows` (a copy of the whole buffer).
+    fn spans<'a>(&self, rows: &'a [u32]) -> impl Iterator<Item = (usize, usize)> + 'a {
+        let n = self.n_total as usize;
+        (0..n).map(move |i| (n + 1 + rows[i] as usize, n + 1 + rows[i + 1] as usize))
     }
 
     /// Overwrites the v* buffer (SI velocities in, scaled on the way).
@@ -246,12 +304,12 @@ impl Snapshot {
             .stepped()
             .iter()
             .map(|b| {
-                ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("snapshot"),
-                    size: b.size(),
-                    usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                })
+                buffers::plain(
+                    ctx,
+                    "snapshot",
+                    b.size(),
+                    wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                )
             })
             .collect();
         Snapshot { copies }

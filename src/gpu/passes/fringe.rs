@@ -33,7 +33,6 @@ impl FringePass {
             include_str!("../../../shaders/fringe.wgsl"),
             &layout,
             &["main"],
-            state.capacity,
             kernel,
             &overrides,
         )

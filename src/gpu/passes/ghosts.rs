@@ -35,10 +35,9 @@ impl MbtGhosts {
         let mut p = pipelines_with(
             ctx,
             "mbt_ghosts",
-            include_str!("../../../shaders/mbt_ghosts.wgsl"),
+            &[super::ROWS, include_str!("../../../shaders/mbt_ghosts.wgsl")].concat(),
             &layout,
             &["count_ghosts", "fill_ghosts"],
-            state.capacity,
             kernel,
             &[("SINGLE_TANGENT", single)],
         );

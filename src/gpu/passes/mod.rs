@@ -60,49 +60,48 @@ pub(crate) fn bind_group_layout(
         })
 }
 
+/// What a shader that walks the neighbour rows puts before its own source
+/// (`shaders/shared/rows.wgsl`).
+pub(crate) const ROWS: &str = include_str!("../../../shaders/shared/rows.wgsl");
+
 /// A compute pipeline from the shared WGSL and a pass's own source, with the kernel
-/// family and the neighbour capacity as `override` constants.
+/// family as an `override` constant.
 pub(crate) fn compute_pipeline(
     ctx: &GpuContext,
     label: &str,
     source: &str,
     layout: &wgpu::BindGroupLayout,
     kernel: KernelKind,
-    capacity: u32,
 ) -> wgpu::ComputePipeline {
-    pipelines(ctx, label, source, layout, &["main"], capacity, kernel)
+    pipelines(ctx, label, source, layout, &["main"], kernel)
         .pop()
         .expect("one entry point")
 }
 
 /// Pipelines for several entry points of one shader (shared WGSL prepended), with the
-/// neighbour capacity as an `override` constant.
+/// kernel family as an `override` constant.
 pub(crate) fn pipelines(
     ctx: &GpuContext,
     label: &str,
     source: &str,
     layout: &wgpu::BindGroupLayout,
     entries: &[&str],
-    capacity: u32,
     kernel: KernelKind,
 ) -> Vec<wgpu::ComputePipeline> {
-    pipelines_with(ctx, label, source, layout, entries, capacity, kernel, &[])
+    pipelines_with(ctx, label, source, layout, entries, kernel, &[])
 }
 
-/// As [`pipelines`], with the shader's own `override` constants besides KERNEL and
-/// CAPACITY.
-#[allow(clippy::too_many_arguments)]
+/// As [`pipelines`], with the shader's own `override` constants besides KERNEL.
 pub(crate) fn pipelines_with(
     ctx: &GpuContext,
     label: &str,
     source: &str,
     layout: &wgpu::BindGroupLayout,
     entries: &[&str],
-    capacity: u32,
     kernel: KernelKind,
     overrides: &[(&str, f64)],
 ) -> Vec<wgpu::ComputePipeline> {
-    let mut constants = vec![("KERNEL", kernel_id(kernel)), ("CAPACITY", capacity as f64)];
+    let mut constants = vec![("KERNEL", kernel_id(kernel))];
     constants.extend_from_slice(overrides);
     let code = format!(
         "{}\n{}",

@@ -57,7 +57,6 @@ impl Reduction {
             &source,
             &layout,
             &["reduce_partial", "reduce_final"],
-            1,
             KernelKind::QuinticSpline,
             overrides,
         );
@@ -192,10 +191,9 @@ impl Shifting {
         let pipeline = pipelines(
             ctx,
             "shifting",
-            include_str!("../../../shaders/shifting.wgsl"),
+            &[super::ROWS, include_str!("../../../shaders/shifting.wgsl")].concat(),
             &layout,
             &["main"],
-            s.capacity,
             kernel,
         )
         .pop()
@@ -262,10 +260,9 @@ impl Advection {
         let pipeline = pipelines(
             ctx,
             "advection",
-            include_str!("../../../shaders/advection.wgsl"),
+            &[super::ROWS, include_str!("../../../shaders/advection.wgsl")].concat(),
             &layout,
             &["main"],
-            s.capacity,
             kernel,
         )
         .pop()

@@ -54,7 +54,6 @@ impl PrefixScan {
             include_str!("../../../shaders/scan.wgsl"),
             &layout,
             &["scan_blocks", "add_offsets"],
-            1,
             KernelKind::QuinticSpline,
         );
         let add_offsets = p.pop().expect("two entry points");
@@ -111,20 +110,25 @@ impl PrefixScan {
     }
 }
 
-/// The device's cell sort and neighbour lists, writing `state.neighbours`.
+/// The device's cell sort and neighbour lists, writing the compressed rows of
+/// `state.neighbours`.
 pub struct NeighbourSearch {
     pub params: GridParams,
     cell_keys: wgpu::ComputePipeline,
     scatter: wgpu::ComputePipeline,
     sort_cells: wgpu::ComputePipeline,
-    build_lists: wgpu::ComputePipeline,
+    count_lists: wgpu::ComputePipeline,
+    fill_lists: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     scan: PrefixScan,
+    row_scan: PrefixScan,
+    /// Entries `state.neighbours` holds, offsets included.
+    room: u64,
     pub keys: wgpu::Buffer,
     pub cell_start: wgpu::Buffer,
     pub cursor: wgpu::Buffer,
     pub order: wgpu::Buffer,
-    pub overflow: wgpu::Buffer,
+    neighbours: wgpu::Buffer,
 }
 
 impl NeighbourSearch {
@@ -159,7 +163,7 @@ impl NeighbourSearch {
             ctx,
             "neighbours",
             &[
-                Uniform, Read, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite,
+                Uniform, Read, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite,
             ],
         );
         let mut p = pipelines(
@@ -167,11 +171,11 @@ impl NeighbourSearch {
             "neighbours",
             include_str!("../../../shaders/neighbours.wgsl"),
             &layout,
-            &["cell_keys", "scatter", "sort_cells", "build_lists"],
-            state.capacity,
+            &["cell_keys", "scatter", "sort_cells", "count_lists", "fill_lists"],
             scene.kernel.kind,
         );
-        let build_lists = p.pop().expect("entry");
+        let fill_lists = p.pop().expect("entry");
+        let count_lists = p.pop().expect("entry");
         let sort_cells = p.pop().expect("entry");
         let scatter = p.pop().expect("entry");
         let cell_keys = p.pop().expect("entry");
@@ -182,7 +186,6 @@ impl NeighbourSearch {
         let cell_start = buffers::storage(ctx, "cell_start", &vec![0u32; cells as usize], none)?;
         let cursor = buffers::storage(ctx, "cursor", &vec![0u32; cells as usize], none)?;
         let order = buffers::storage(ctx, "order", &vec![0u32; n], none)?;
-        let overflow = buffers::storage(ctx, "overflow", &[0u32], none)?;
         let bind = bind_group(
             ctx,
             "neighbours",
@@ -195,30 +198,32 @@ impl NeighbourSearch {
                 &cursor,
                 &order,
                 &state.neighbours,
-                &overflow,
             ],
         );
         let scan = PrefixScan::new(ctx, &cell_start, cells)?;
+        let row_scan = PrefixScan::new(ctx, &state.neighbours, state.n_total + 1)?;
         Ok(NeighbourSearch {
             params,
             cell_keys,
             scatter,
             sort_cells,
-            build_lists,
+            count_lists,
+            fill_lists,
             bind,
             scan,
+            row_scan,
+            room: state.neighbours.size() / 4,
             keys,
             cell_start,
             cursor,
             order,
-            overflow,
+            neighbours: state.neighbours.clone(),
         })
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.clear_buffer(&self.cell_start, 0, None);
         encoder.clear_buffer(&self.cursor, 0, None);
-        encoder.clear_buffer(&self.overflow, 0, None);
         let (n, cells) = (self.params.n, self.params.cells);
         let per_particle = n.div_ceil(WORKGROUP).max(1);
         dispatch(
@@ -235,13 +240,35 @@ impl NeighbourSearch {
             &[
                 (&self.scatter, per_particle),
                 (&self.sort_cells, cells.div_ceil(WORKGROUP).max(1)),
-                (&self.build_lists, n.div_ceil(64).max(1)),
+                (&self.count_lists, (n + 1).div_ceil(64)),
             ],
+        );
+        self.row_scan.record(encoder);
+        dispatch(
+            encoder,
+            "neighbour rows",
+            &self.bind,
+            &[(&self.fill_lists, n.div_ceil(64).max(1))],
         );
     }
 
-    /// The largest neighbour count found beyond the capacity in the last search (0: none).
+    /// Copies the rows' total of the last search (entry n of the offsets) to `offset` in
+    /// `target`, for the step's status read.
+    pub fn copy_total(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::Buffer, offset: u64) {
+        let n = self.params.n as u64;
+        encoder.copy_buffer_to_buffer(&self.neighbours, 4 * n, target, offset, 4);
+    }
+
+    /// Whether rows of `total` entries fit the buffer.
+    pub fn fits(&self, total: u32) -> bool {
+        self.params.n as u64 + 1 + total as u64 <= self.room
+    }
+
+    /// The rows' total of the last search where it did not fit the buffer (then no row was
+    /// written), 0 where it did.
     pub fn overflow(&self, ctx: &GpuContext) -> Result<u32, GpuError> {
-        Ok(buffers::read::<u32>(ctx, &self.overflow, 1)?[0])
+        let n = self.params.n as usize;
+        let total = buffers::read::<u32>(ctx, &self.neighbours, n + 1)?[n];
+        Ok(if self.fits(total) { 0 } else { total })
     }
 }

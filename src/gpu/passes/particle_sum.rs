@@ -22,7 +22,6 @@ impl ParticlePass {
         label: &'static str,
         source: &str,
         kernel: KernelKind,
-        capacity: u32,
     ) -> Self {
         use Binding::*;
         let layout = bind_group_layout(
@@ -30,7 +29,8 @@ impl ParticlePass {
             label,
             &[Uniform, Read, Read, Read, Read, Read, Read, Read, ReadWrite],
         );
-        let pipeline = compute_pipeline(ctx, label, source, &layout, kernel, capacity);
+        let source = [super::ROWS, source].concat();
+        let pipeline = compute_pipeline(ctx, label, &source, &layout, kernel);
         ParticlePass {
             label,
             layout,
@@ -57,13 +57,12 @@ impl ParticlePass {
 pub struct Viscous(ParticlePass);
 
 impl Viscous {
-    pub fn new(ctx: &GpuContext, kernel: KernelKind, capacity: u32) -> Viscous {
+    pub fn new(ctx: &GpuContext, kernel: KernelKind) -> Viscous {
         Viscous(ParticlePass::new(
             ctx,
             "viscous",
             include_str!("../../../shaders/viscous.wgsl"),
             kernel,
-            capacity,
         ))
     }
 
@@ -94,13 +93,12 @@ impl Viscous {
 pub struct Divergence(ParticlePass);
 
 impl Divergence {
-    pub fn new(ctx: &GpuContext, kernel: KernelKind, capacity: u32) -> Divergence {
+    pub fn new(ctx: &GpuContext, kernel: KernelKind) -> Divergence {
         Divergence(ParticlePass::new(
             ctx,
             "divergence",
             include_str!("../../../shaders/divergence.wgsl"),
             kernel,
-            capacity,
         ))
     }
 
@@ -131,13 +129,12 @@ impl Divergence {
 pub struct Projection(ParticlePass);
 
 impl Projection {
-    pub fn new(ctx: &GpuContext, kernel: KernelKind, capacity: u32) -> Projection {
+    pub fn new(ctx: &GpuContext, kernel: KernelKind) -> Projection {
         Projection(ParticlePass::new(
             ctx,
             "projection",
             include_str!("../../../shaders/projection.wgsl"),
             kernel,
-            capacity,
         ))
     }
 

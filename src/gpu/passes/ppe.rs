@@ -3,7 +3,7 @@
 //! [`crate::cpu::ppe::pcg`].
 
 use super::{
-    Binding, bind_group, bind_group_layout, compute_pipeline, dispatch, groups, pipelines,
+    Binding, ROWS, bind_group, bind_group_layout, compute_pipeline, dispatch, groups, pipelines,
 };
 use crate::cpu::ppe::PcgReport;
 use crate::gpu::buffers;
@@ -20,7 +20,7 @@ pub struct PpeAssemble {
 }
 
 impl PpeAssemble {
-    pub fn new(ctx: &GpuContext, kernel: KernelKind, capacity: u32) -> PpeAssemble {
+    pub fn new(ctx: &GpuContext, kernel: KernelKind) -> PpeAssemble {
         use Binding::*;
         let layout = bind_group_layout(
             ctx,
@@ -32,10 +32,9 @@ impl PpeAssemble {
         let pipeline = compute_pipeline(
             ctx,
             "ppe_assemble",
-            include_str!("../../../shaders/ppe_assemble.wgsl"),
+            &[ROWS, include_str!("../../../shaders/ppe_assemble.wgsl")].concat(),
             &layout,
             kernel,
-            capacity,
         );
         PpeAssemble { layout, pipeline }
     }
@@ -121,7 +120,7 @@ pub struct Pcg {
 }
 
 impl Pcg {
-    pub fn new(ctx: &GpuContext, capacity: u32) -> Pcg {
+    pub fn new(ctx: &GpuContext) -> Pcg {
         use Binding::*;
         let layout = bind_group_layout(
             ctx,
@@ -146,10 +145,9 @@ impl Pcg {
         let mut p = pipelines(
             ctx,
             "pcg",
-            include_str!("../../../shaders/pcg.wgsl"),
+            &[ROWS, include_str!("../../../shaders/pcg.wgsl")].concat(),
             &layout,
             &names,
-            capacity,
             KernelKind::QuinticSpline,
         )
         .into_iter();
@@ -189,12 +187,12 @@ impl Pcg {
                 none,
             )?,
             scalars: buffers::storage(ctx, "pcg scalars", &[0.0f32; SCALARS], none)?,
-            staging: ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pcg scalars staging"),
-                size: (SCALARS * 4) as u64,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            }),
+            staging: buffers::plain(
+                ctx,
+                "pcg scalars staging",
+                (SCALARS * 4) as u64,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
         })
     }
 

@@ -54,7 +54,6 @@ impl Reorder {
             include_str!("../../../shaders/reorder.wgsl"),
             &layout,
             &["flag_fluid", "gather"],
-            state.capacity,
             KernelKind::QuinticSpline,
         );
         let gather = p.pop().expect("two entry points");

@@ -42,10 +42,9 @@ impl WallForcePass {
         let pipeline = pipelines_with(
             ctx,
             "wall_force",
-            include_str!("../../../shaders/wall_force.wgsl"),
+            &[super::ROWS, include_str!("../../../shaders/wall_force.wgsl")].concat(),
             &layout,
             &["main"],
-            state.capacity,
             kernel,
             &overrides,
         )
