@@ -20,6 +20,10 @@ pub trait Backend {
     }
     /// Measure the stage times of every step from now on (benchmarks).
     fn time_every_step(&mut self) {}
+    /// Device memory the backend's buffers hold, in bytes (a GPU backend).
+    fn device_bytes(&self) -> Option<u64> {
+        None
+    }
     fn scene(&self) -> &Scene;
     /// The body force of the last step (the flow drive changes it), m/s^2.
     fn body_force(&self) -> glam::DVec2 {
@@ -91,6 +95,9 @@ impl Backend for crate::gpu::solver::GpuSolver {
     }
     fn time_every_step(&mut self) {
         crate::gpu::solver::GpuSolver::time_every_step(self)
+    }
+    fn device_bytes(&self) -> Option<u64> {
+        Some(crate::gpu::solver::GpuSolver::device_bytes(self))
     }
     fn scene(&self) -> &Scene {
         &self.scene

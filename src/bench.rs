@@ -24,6 +24,9 @@ pub struct BenchRow {
     pub median_step_ms: f64,
     pub particle_steps_per_s: f64,
     pub pcg_iterations_per_step: f64,
+    /// Device memory of the solver's buffers over the particle count, after the timed
+    /// steps (GPU rows; null on the CPU).
+    pub gpu_bytes_per_particle: Option<f64>,
     /// Mean device milliseconds per stage (GPU with timestamp queries), in step order.
     pub stage_ms: Vec<(String, f64)>,
     /// The machine it ran on (a GPU row's device is its backend).
@@ -77,6 +80,7 @@ pub fn bench_one(
         median_step_ms: median * 1e3,
         particle_steps_per_s: n as f64 / median,
         pcg_iterations_per_step: iterations as f64 / steps as f64,
+        gpu_bytes_per_particle: backend.device_bytes().map(|b| b as f64 / n as f64),
         stage_ms: backend.stage_times_ms(),
         host: HostSummary::this_machine(),
     })

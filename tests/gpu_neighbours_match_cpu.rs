@@ -50,11 +50,11 @@ fn sort_and_lists_match_the_cpu() {
     assert_eq!(start, grid.start()[..cells], "cell starts");
     assert_eq!(search.overflow(&ctx).unwrap(), 0);
 
-    let rows: Vec<u32> = buffers::read(&ctx, &state.neighbours, p.len() * (cap + 1)).unwrap();
+    let rows = state.read_rows(&ctx).unwrap();
+    assert_eq!(rows.len(), p.len());
     let mut borderline = 0;
-    for i in 0..p.len() {
-        let row = &rows[i * (cap + 1)..(i + 1) * (cap + 1)];
-        let gpu = &row[1..=row[0] as usize];
+    for (i, gpu) in rows.iter().enumerate() {
+        let gpu = &gpu[..];
         let cpu = nl.of(i);
         if gpu != cpu {
             // Only pairs at the support radius, to f32 round-off, may differ.
@@ -138,8 +138,9 @@ fn overflow_is_reported() {
     let cap = NeighbourLists::capacity_for(support / scene.dx);
     let nl = NeighbourLists::build(&scene.domain, support, &p.position, cap).unwrap();
     let gl = mbt_ghosts(&p, &nl, &scene.domain, support);
-    // Crowd 100 fluid particles onto one spot after the upload's lists were made.
-    for x in &mut p.position[..100] {
+    // Crowd 200 fluid particles onto one spot after the upload sized the rows: each then
+    // has about 200 neighbours where it had 24, beyond the room the upload left.
+    for x in &mut p.position[..200] {
         *x = DVec2::splat(0.05);
     }
     let state = GpuState::upload(&ctx, &scene, &p, &nl, &gl, 1.0).unwrap();
@@ -147,7 +148,12 @@ fn overflow_is_reported() {
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     search.record(&mut encoder);
     ctx.queue.submit([encoder.finish()]);
-    assert!(search.overflow(&ctx).unwrap() > cap as u32);
+    let total = search.overflow(&ctx).unwrap();
+    let held = state.neighbours.size() / 4;
+    assert!(
+        p.len() as u64 + 1 + total as u64 > held,
+        "{total} entries reported in a buffer of {held}"
+    );
 }
 
 #[test]

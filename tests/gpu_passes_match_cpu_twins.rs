@@ -63,7 +63,7 @@ fn viscous_matches_its_twin() {
         dt,
     );
     let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
-    let pass = Viscous::new(&ctx, s.kernel.kind, state.capacity);
+    let pass = Viscous::new(&ctx, s.kernel.kind);
     let bind = pass.bind(&ctx, &state);
     submit(&ctx, |e| pass.record(e, &bind, &state));
     let gpu = state
@@ -95,7 +95,7 @@ fn divergence_matches_its_twin() {
     let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
     let scales = Scales::of(s);
     state.write_v_star(&ctx, &v_star, scales);
-    let pass = Divergence::new(&ctx, s.kernel.kind, state.capacity);
+    let pass = Divergence::new(&ctx, s.kernel.kind);
     let bind = pass.bind(&ctx, &state);
     submit(&ctx, |e| pass.record(e, &bind, &state));
     let gpu = state
@@ -126,7 +126,7 @@ fn projection_matches_its_twin() {
     let state = GpuState::upload(&ctx, s, &with_pressure, &nl, &gl, dt).unwrap();
     let scales = Scales::of(s);
     state.write_v_star(&ctx, &v_star, scales);
-    let pass = Projection::new(&ctx, s.kernel.kind, state.capacity);
+    let pass = Projection::new(&ctx, s.kernel.kind);
     let bind = pass.bind(&ctx, &state);
     submit(&ctx, |e| pass.record(e, &bind, &state));
     let gpu = state.read_velocity(&ctx, &state.v_star, scales).unwrap();

@@ -6,7 +6,6 @@ mod common;
 
 use tangent::cpu::ppe::{assemble, cholesky_solve};
 use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
-use tangent::gpu::buffers;
 use tangent::gpu::passes::{Pcg, PcgLimits, PpeAssemble};
 use tangent::gpu::state::{GpuState, Scales};
 
@@ -32,23 +31,22 @@ fn assembly_and_pcg_match_the_cpu() {
     let (l, u) = (scales.length, scales.speed);
     let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
     state.write_scalar(&ctx, &state.divergence, &div, u / l);
-    let assembly = PpeAssemble::new(&ctx, s.kernel.kind, state.capacity);
+    let assembly = PpeAssemble::new(&ctx, s.kernel.kind);
     let bind = assembly.bind(&ctx, &state);
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     assembly.record(&mut encoder, &bind, &state);
     ctx.queue.submit([encoder.finish()]);
 
     // The couplings V_i V_j k(r) are dimensionless; the right-hand side scales with rho U^2.
-    let cap = state.capacity as usize;
-    let coeff: Vec<f32> =
-        buffers::read(&ctx, &state.coeff, solver.particles.len() * (cap + 1)).unwrap();
+    let coeff = state.read_coefficients(&ctx).unwrap();
+    assert_eq!(coeff.len(), solver.particles.len());
     let largest = sys.matrix.val().iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut worst = 0.0f64;
-    for i in 0..solver.particles.len() {
-        let row = &coeff[i * (cap + 1)..(i + 1) * (cap + 1)];
-        worst = worst.max((row[0] as f64 - sys.matrix.get(i, i)).abs());
+    for (i, (diagonal, row)) in coeff.iter().enumerate() {
+        worst = worst.max((*diagonal as f64 - sys.matrix.get(i, i)).abs());
+        assert_eq!(row.len(), nl.of(i).len(), "row {i}");
         for (k, &j) in nl.of(i).iter().enumerate() {
-            worst = worst.max((row[k + 1] as f64 - sys.matrix.get(i, j as usize)).abs());
+            worst = worst.max((row[k] as f64 - sys.matrix.get(i, j as usize)).abs());
         }
     }
     eprintln!(
@@ -72,7 +70,7 @@ fn assembly_and_pcg_match_the_cpu() {
     );
     assert!(rhs_worst < 1e-4 * rhs_largest);
 
-    let pcg = Pcg::new(&ctx, state.capacity);
+    let pcg = Pcg::new(&ctx);
     let bufs = pcg.buffers(&ctx, state.n_total).unwrap();
     let bind = pcg.bind(&ctx, &state, &bufs);
     let report = pcg

@@ -96,12 +96,7 @@ pub fn zeroed(ctx: &GpuContext, label: &str, bytes: u64) -> Result<wgpu::Buffer,
 }
 
 /// A buffer the solver keeps (wgpu zeroes it), counted in [`GpuContext::allocated`].
-pub fn plain(
-    ctx: &GpuContext,
-    label: &str,
-    bytes: u64,
-    usage: wgpu::BufferUsages,
-) -> wgpu::Buffer {
+pub fn plain(ctx: &GpuContext, label: &str, bytes: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
     ctx.hold(bytes);
     ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),

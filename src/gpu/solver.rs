@@ -1,6 +1,8 @@
 //! The GPU stepper: the plan's stages as compute passes, recorded into a few encoders a
 //! step. Host round trips per step: the PCG residual every few iterations and one status
-//! read at the end (max |v| for the next dt, wall crossings, overflow flags).
+//! read at the end (max |v| for the next dt, wall crossings, the neighbour rows' total,
+//! the ghosts' overflow). Rows whose total outgrew their buffer undo the step, which is
+//! done again with a larger buffer.
 
 use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
@@ -275,13 +277,7 @@ impl GpuSolver {
     fn regrow(&mut self, total: u32) -> Result<(), GpuError> {
         self.state.grow_rows(&self.ctx, total)?;
         self.ctx.release(self.passes.bytes);
-        self.passes = Passes::new(
-            &self.ctx,
-            &self.scene,
-            &self.plan,
-            &self.state,
-            self.scales,
-        )?;
+        self.passes = Passes::new(&self.ctx, &self.scene, &self.plan, &self.state, self.scales)?;
         Ok(())
     }
 
@@ -373,9 +369,7 @@ impl GpuSolver {
             f.record(&mut encoder);
         }
         mark(&mut encoder, 4);
-        ps.divergence
-            .0
-            .record(&mut encoder, &ps.divergence.1, st);
+        ps.divergence.0.record(&mut encoder, &ps.divergence.1, st);
         mark(&mut encoder, 5);
         ps.assemble.0.record(&mut encoder, &ps.assemble.1, st);
         mark(&mut encoder, 6);
@@ -399,9 +393,7 @@ impl GpuSolver {
 
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         mark(&mut encoder, 7);
-        ps.projection
-            .0
-            .record(&mut encoder, &ps.projection.1, st);
+        ps.projection.0.record(&mut encoder, &ps.projection.1, st);
         mark(&mut encoder, 8);
         match &ps.shifting {
             Some(shifting) => {

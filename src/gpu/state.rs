@@ -219,7 +219,10 @@ impl GpuState {
     /// neighbours of particle i.
     pub fn read_rows(&self, ctx: &GpuContext) -> Result<Vec<Vec<u32>>, GpuError> {
         let rows: Vec<u32> = buffers::read(ctx, &self.neighbours, self.held())?;
-        Ok(self.spans(&rows).map(|(a, b)| rows[a..b].to_vec()).collect())
+        Ok(self
+            .spans(&rows)
+            .map(|(a, b)| rows[a..b].to_vec())
+            .collect())
     }
 
     /// The PPE coefficients back (scaled units; the whole buffers: for tests): each row's
@@ -239,10 +242,15 @@ impl GpuState {
         (self.neighbours.size() / 4) as usize
     }
 
-    /// Where each row's entries lie in `rows` (a copy of the whole buffer).
+    /// Where each row's entries lie in `rows` (a copy of the whole buffer); all empty
+    /// where the rows outgrew it, as in shaders/shared/rows.wgsl.
     fn spans<'a>(&self, rows: &'a [u32]) -> impl Iterator<Item = (usize, usize)> + 'a {
         let n = self.n_total as usize;
-        (0..n).map(move |i| (n + 1 + rows[i] as usize, n + 1 + rows[i + 1] as usize))
+        let fits = n + 1 + rows[n] as usize <= rows.len();
+        (0..n).map(move |i| match fits {
+            true => (n + 1 + rows[i] as usize, n + 1 + rows[i + 1] as usize),
+            false => (n + 1, n + 1),
+        })
     }
 
     /// Overwrites the v* buffer (SI velocities in, scaled on the way).

@@ -35,7 +35,11 @@ impl MbtGhosts {
         let mut p = pipelines_with(
             ctx,
             "mbt_ghosts",
-            &[super::ROWS, include_str!("../../../shaders/mbt_ghosts.wgsl")].concat(),
+            &[
+                super::ROWS,
+                include_str!("../../../shaders/mbt_ghosts.wgsl"),
+            ]
+            .concat(),
             &layout,
             &["count_ghosts", "fill_ghosts"],
             kernel,

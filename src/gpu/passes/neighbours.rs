@@ -171,7 +171,13 @@ impl NeighbourSearch {
             "neighbours",
             include_str!("../../../shaders/neighbours.wgsl"),
             &layout,
-            &["cell_keys", "scatter", "sort_cells", "count_lists", "fill_lists"],
+            &[
+                "cell_keys",
+                "scatter",
+                "sort_cells",
+                "count_lists",
+                "fill_lists",
+            ],
             scene.kernel.kind,
         );
         let fill_lists = p.pop().expect("entry");
@@ -254,7 +260,12 @@ impl NeighbourSearch {
 
     /// Copies the rows' total of the last search (entry n of the offsets) to `offset` in
     /// `target`, for the step's status read.
-    pub fn copy_total(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::Buffer, offset: u64) {
+    pub fn copy_total(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::Buffer,
+        offset: u64,
+    ) {
         let n = self.params.n as u64;
         encoder.copy_buffer_to_buffer(&self.neighbours, 4 * n, target, offset, 4);
     }

@@ -17,12 +17,7 @@ struct ParticlePass {
 }
 
 impl ParticlePass {
-    fn new(
-        ctx: &GpuContext,
-        label: &'static str,
-        source: &str,
-        kernel: KernelKind,
-    ) -> Self {
+    fn new(ctx: &GpuContext, label: &'static str, source: &str, kernel: KernelKind) -> Self {
         use Binding::*;
         let layout = bind_group_layout(
             ctx,

@@ -42,7 +42,11 @@ impl WallForcePass {
         let pipeline = pipelines_with(
             ctx,
             "wall_force",
-            &[super::ROWS, include_str!("../../../shaders/wall_force.wgsl")].concat(),
+            &[
+                super::ROWS,
+                include_str!("../../../shaders/wall_force.wgsl"),
+            ]
+            .concat(),
             &layout,
             &["main"],
             kernel,

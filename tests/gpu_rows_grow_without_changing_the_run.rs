@@ -1,0 +1,34 @@
+//! When the GPU's neighbour rows outgrow their buffer, the step is redone with a larger
+//! one and the run goes on as if the buffer had been large enough from the start: the same
+//! state bit for bit, and once grown the same device memory to within the rows' room (the
+//! buffers that bind the rows are made again, not counted twice).
+
+mod common;
+
+use tangent::gpu::AdapterChoice;
+use tangent::gpu::solver::GpuSolver;
+
+#[test]
+fn a_run_whose_rows_grow_equals_one_whose_rows_fit() {
+    if common::gpu("a_run_whose_rows_grow_equals_one_whose_rows_fit").is_none() {
+        return;
+    }
+    let scene = common::cavity(&["resolution.particles=31"]);
+    let mut fits = GpuSolver::new(scene.clone(), &AdapterChoice::Best).unwrap();
+    let mut grows = GpuSolver::new(scene, &AdapterChoice::Best).unwrap();
+    let full = grows.device_bytes();
+    grows.shrink_rows().unwrap();
+    assert!(grows.device_bytes() < full, "the shrunk rows hold less");
+    for _ in 0..3 {
+        let (a, b) = (fits.step().unwrap(), grows.step().unwrap());
+        assert_eq!(a.dt, b.dt);
+        assert_eq!(a.pcg.iterations, b.pcg.iterations);
+    }
+    assert_eq!((fits.rows_regrown, grows.rows_regrown), (0, 1));
+    let (a, b) = (fits.device_bytes() as f64, grows.device_bytes() as f64);
+    assert!((b / a - 1.0).abs() < 0.01, "{b} bytes grown, {a} fitting");
+    let (p, q) = (fits.download().unwrap().clone(), grows.download().unwrap());
+    assert_eq!(p.position, q.position);
+    assert_eq!(p.velocity, q.velocity);
+    assert_eq!(p.pressure, q.pressure);
+}
