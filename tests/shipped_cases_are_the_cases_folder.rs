@@ -78,7 +78,9 @@ fn errors_in_a_shipped_case_name_it_as_shipped() {
     let e = Scene::open(Path::new("cavity-re100"), &["fluid.density=-1".into()]).unwrap_err();
     assert_eq!(e.file, "cavity-re100 (shipped case)");
     assert_eq!(e.key, "fluid.density");
-    assert_eq!(e.line, Some(8), "{e}");
+    // The value came from the command line, not from a line of the file.
+    assert_eq!(e.line, None, "{e}");
+    assert!(e.message.contains("--set fluid.density=-1"), "{e}");
 }
 
 #[test]
