@@ -21,8 +21,7 @@ fn cg_equals_cholesky() {
     let div = divergence(&nb, &v_star);
     let sys = assemble(&nb, &div, dt, s.density, s.body_force);
     let exact = cholesky_solve(&sys.matrix, &sys.rhs).unwrap();
-    let norm = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
-    assert!(norm > 0.0);
+    assert!(exact.iter().any(|x| *x != 0.0));
     let coarse = CoarseCorrection::new(
         &sys.matrix,
         &solver.particles.position,
@@ -41,13 +40,7 @@ fn cg_equals_cholesky() {
             let mut x = start;
             let report = pcg_with(&sys.matrix, &sys.rhs, &mut x, with, 1e-12, 10_000);
             assert!(report.converged, "{name}, {label}: {report:?}");
-            let err = x
-                .iter()
-                .zip(&exact)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-                / norm;
+            let err = common::relative_difference(&x, &exact);
             assert!(
                 err < 1e-8,
                 "{name}, {label} start: relative difference {err:e} after {} iterations",

@@ -90,14 +90,7 @@ fn assembly_and_pcg_match_the_cpu() {
     let p = state
         .read_scalar(&ctx, &state.pressure, s.density * u * u)
         .unwrap();
-    let norm = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let err = p
-        .iter()
-        .zip(&exact)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>()
-        .sqrt()
-        / norm;
+    let err = common::relative_difference(&p, &exact);
     eprintln!(
         "pcg: {} iterations, residual {:.1e}, relative difference from Cholesky {err:.2e}",
         report.iterations, report.relative_residual

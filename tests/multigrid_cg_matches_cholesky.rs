@@ -32,8 +32,10 @@ fn multigrid_cg_equals_cholesky() {
     for (name, solver) in &cases {
         let sys = common::pressure_system(solver);
         let exact = cholesky_solve(&sys.matrix, &sys.rhs).unwrap();
-        let norm = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
-        assert!(norm > 0.0, "{name}: a non-trivial pressure");
+        assert!(
+            exact.iter().any(|x| *x != 0.0),
+            "{name}: a non-trivial pressure"
+        );
         let mg = Multigrid::new(
             &sys.matrix,
             &solver.particles.position,
@@ -55,13 +57,7 @@ fn multigrid_cg_equals_cholesky() {
                 1000,
             );
             assert!(report.converged, "{name}, {label}: {report:?}");
-            let err = x
-                .iter()
-                .zip(&exact)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-                / norm;
+            let err = common::relative_difference(&x, &exact);
             println!(
                 "{name} ({} unknowns), {label}: {} iterations, relative difference {err:.1e}",
                 exact.len(),

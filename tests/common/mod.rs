@@ -219,3 +219,15 @@ pub fn pressure_system(solver: &tangent::cpu::CpuSolver) -> tangent::cpu::ppe::P
     let div = divergence(&nb, &v_star);
     tangent::cpu::ppe::assemble(&nb, &div, dt, s.density, s.body_force)
 }
+
+/// ||x - exact|| / ||exact|| (Euclidean norms): how far a solve is from the reference.
+pub fn relative_difference(x: &[f64], exact: &[f64]) -> f64 {
+    let norm = exact.iter().map(|e| e * e).sum::<f64>().sqrt();
+    let diff = x
+        .iter()
+        .zip(exact)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
+    diff / norm
+}
