@@ -6,7 +6,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use std::path::Path;
 use tangent::Scene;
 use tangent::cpu::CpuSolver;
-use tangent::cpu::multigrid::Multigrid;
+use tangent::cpu::multigrid::{AggregateGrid, Multigrid};
 use tangent::cpu::ppe::{
     AGGREGATE_SPACINGS, CoarseCorrection, Preconditioning, assemble, pcg, pcg_preconditioned,
     pcg_with,
@@ -98,7 +98,7 @@ fn stages(c: &mut Criterion) {
             let mg = Multigrid::new(
                 &sys.matrix,
                 &solver.particles.position,
-                AGGREGATE_SPACINGS * s.dx,
+                &AggregateGrid::for_scene(&solver.scene),
             )
             .unwrap();
             let mut p = solver.particles.pressure.clone();
@@ -116,7 +116,7 @@ fn stages(c: &mut Criterion) {
     let mg = Multigrid::new(
         &sys.matrix,
         &solver.particles.position,
-        AGGREGATE_SPACINGS * s.dx,
+        &AggregateGrid::for_scene(&solver.scene),
     )
     .unwrap();
     let mut z = vec![0.0; sys.rhs.len()];

@@ -6,8 +6,8 @@ mod common;
 
 use tangent::Scene;
 use tangent::cpu::CpuSolver;
-use tangent::cpu::multigrid::Multigrid;
-use tangent::cpu::ppe::{AGGREGATE_SPACINGS, Preconditioning, cholesky_solve, pcg_preconditioned};
+use tangent::cpu::multigrid::{AggregateGrid, Multigrid};
+use tangent::cpu::ppe::{Preconditioning, cholesky_solve, pcg_preconditioned};
 
 fn shipped(name: &str, steps: usize) -> CpuSolver {
     let case = common::repo().join(format!("cases/{name}.toml"));
@@ -39,7 +39,7 @@ fn multigrid_cg_equals_cholesky() {
         let mg = Multigrid::new(
             &sys.matrix,
             &solver.particles.position,
-            AGGREGATE_SPACINGS * solver.scene.dx,
+            &AggregateGrid::for_scene(&solver.scene),
         )
         .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(!mg.levels().is_empty(), "{name}: some coarse level");

@@ -6,8 +6,8 @@ mod common;
 
 use tangent::Scene;
 use tangent::cpu::CpuSolver;
-use tangent::cpu::multigrid::Multigrid;
-use tangent::cpu::ppe::{AGGREGATE_SPACINGS, dot, remove_mean};
+use tangent::cpu::multigrid::{AggregateGrid, Multigrid};
+use tangent::cpu::ppe::{dot, remove_mean};
 
 /// Mean-free pseudo-random vectors from a fixed seed.
 fn vectors(n: usize, count: usize) -> Vec<Vec<f64>> {
@@ -34,7 +34,7 @@ fn check(name: &str, solver: &CpuSolver) {
     let mg = Multigrid::new(
         a,
         &solver.particles.position,
-        AGGREGATE_SPACINGS * solver.scene.dx,
+        &AggregateGrid::for_scene(&solver.scene),
     )
     .unwrap();
     let vs = vectors(a.n(), 8);

@@ -3,8 +3,8 @@
 
 mod common;
 
-use tangent::cpu::multigrid::Multigrid;
-use tangent::cpu::ppe::{AGGREGATE_SPACINGS, Preconditioning, pcg_preconditioned};
+use tangent::cpu::multigrid::{AggregateGrid, Multigrid};
+use tangent::cpu::ppe::{Preconditioning, pcg_preconditioned};
 
 #[test]
 fn iterations_do_not_grow_with_the_resolution() {
@@ -15,10 +15,10 @@ fn iterations_do_not_grow_with_the_resolution() {
         let mg = Multigrid::new(
             &sys.matrix,
             &solver.particles.position,
-            AGGREGATE_SPACINGS * solver.scene.dx,
+            &AggregateGrid::for_scene(&solver.scene),
         )
         .expect("the cavity's levels");
-        let levels: Vec<usize> = mg.levels().iter().map(|l| l.rows()).collect();
+        let levels: Vec<usize> = mg.levels().iter().map(|l| l.cells()).collect();
         let mut x = vec![0.0; sys.rhs.len()];
         let report = pcg_preconditioned(
             &sys.matrix,

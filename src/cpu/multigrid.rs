@@ -1,27 +1,33 @@
 //! Aggregation multigrid for the pressure system (DESIGN.md §8.3), as a preconditioner of
-//! the conjugate gradient: the CPU twin that a device version follows step for step.
+//! the conjugate gradient: the CPU twin of `shaders/multigrid.wgsl`, which follows it
+//! level for level and pass for pass.
 //!
-//! Level 0 is the particles. Level 1's unknowns are the aggregates of the two-level
-//! preconditioner, square cells of `AGGREGATE_SPACINGS` spacings; each later level groups
-//! 2 x 2 cells of the one above, down to at most `COARSEST_ROWS` unknowns. Prolongation is
-//! piecewise constant and each coarse operator is the Galerkin product A_c = P^T A P,
-//! gathered row by row (members in increasing order, then a stable sort by column), so
-//! nothing depends on the thread count and nothing needs a float atomic. Smoothing is one
-//! damped-Jacobi sweep before and one after; the coarse correction is scaled by
-//! `OVER_CORRECTION`, which holds the iterations flat where plain aggregation does not;
-//! the coarsest level is solved exactly by a dense Cholesky factorisation. The cycle is
+//! Level 0 is the particles. Level 1's unknowns are the cells of an [`AggregateGrid`]
+//! (squares of about two spacings, laid out as the neighbour grid is), each the aggregate
+//! of the particles binned into it; each later level groups 2 x 2 cells of the one above,
+//! until a level has at most `COARSEST_ROWS` cells. Every coarse level is a grid, empty
+//! cells included, and its operator a stencil: each cell couples with the cells up to
+//! `REACH` away along each axis (periodic axes wrap), which the cell side guarantees on
+//! level 1 and the halving keeps. Prolongation is piecewise constant and each coarse
+//! operator the Galerkin product A_c = P^T A P, gathered cell by cell (members in
+//! increasing order, each member's entries in order), so nothing depends on the thread
+//! count and nothing needs a float atomic.
+//!
+//! A cell whose operator row is nothing (an empty cell, or an aggregate without couplings
+//! to the rest) is left out: its row is zero, its inverse diagonal zero, and the levels
+//! next to it neither restrict from it nor prolong into it. Smoothing is one damped-Jacobi
+//! sweep before and one after; the coarse correction is scaled by `OVER_CORRECTION`; the
+//! coarsest level is solved exactly by a dense Cholesky factorisation. The cycle is
 //! symmetric and positive definite on the range of A, so CG stays valid.
-//!
-//! Aggregates whose rows have no couplings are left out, as in the two-level: their
-//! unknowns are smoothed only. Periodic axes need nothing special: couplings across the
-//! seam are entries of A, and the Galerkin product carries them to every level.
 
-use crate::cpu::ppe::Csr;
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use glam::{DVec2, UVec2};
+use crate::cpu::neighbours::CellGrid;
+use crate::cpu::ppe::{AGGREGATE_SPACINGS, Csr};
+use crate::scene::Scene;
+use crate::sph::domain::Domain;
+use glam::DVec2;
 use rayon::prelude::*;
 
-/// At most this many unknowns on the coarsest level: its dense factorisation costs
+/// At most this many cells on the coarsest level: its dense factorisation costs
 /// COARSEST_ROWS^3 / 3 flops, under a millisecond.
 pub const COARSEST_ROWS: usize = 256;
 
@@ -31,97 +37,240 @@ pub const OMEGA: f64 = 0.7;
 /// The scale of the coarse correction: below 2, so the cycle stays positive definite.
 pub const OVER_CORRECTION: f64 = 1.8;
 
-/// Rows per parallel work item; items are joined in order.
-const ROWS: usize = 512;
+/// Cells a coarse operator reaches along each axis. On level 1, cells of at least half the
+/// kernel's support reach two; halving keeps two (one inside, and one more where a periodic
+/// axis of odd cells wraps).
+pub const REACH: i32 = 2;
 
-/// One coarse level: the aggregates of the level above and their Galerkin operator.
-pub struct CoarseLevel {
-    /// Per unknown of the level above: its aggregate (a row here), or `u32::MAX` where
-    /// left out.
-    pub aggregate_of: Vec<u32>,
-    /// The unknowns of the level above in each aggregate, as compressed rows.
-    member_ptr: Vec<u32>,
-    members: Vec<u32>,
-    /// The cell of each aggregate, on this level's grid.
-    cell: Vec<UVec2>,
-    /// This level's grid of cells.
-    cells: UVec2,
-    /// P^T A P.
-    pub matrix: Csr,
-    inv_diag: Vec<f64>,
+/// Entries of a coarse stencil: offsets (dx, dy) in -REACH..=REACH, dx fastest.
+pub const STENCIL: usize = ((2 * REACH + 1) * (2 * REACH + 1)) as usize;
+
+/// A cell is left out when its diagonal is below this share of its members' absolute
+/// entries: nothing couples it to the rest but round-off (f32's, on the device).
+pub const LEFT_OUT: f64 = 1e-5;
+
+/// The coarsest operator is singular by constants (its kept rows sum to zero) when no
+/// kept row sums to more than this share of the largest diagonal: round-off of f32 stays
+/// far below, a Dirichlet row far above.
+pub const SINGULAR_ROW_SUM: f64 = 1e-3;
+
+/// A pivot of the coarsest factorisation below this share of its diagonal is dropped and
+/// its unknown pinned to zero (a second null component, or a left-out cell).
+pub const PINNED_PIVOT: f64 = 1e-5;
+
+/// The cells of level 1: squares of `AGGREGATE_SPACINGS` spacings, or half the kernel's
+/// support where that is larger, laid out as [`CellGrid::layout`] lays out the neighbour
+/// grid (whole cells along periodic axes, a margin along the others, faces off the lattice).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AggregateGrid {
+    pub domain: Domain,
+    /// The least cell side; periodic axes stretch it to a whole number of cells.
+    pub side: f64,
 }
 
-impl CoarseLevel {
-    /// The unknowns of the level above in aggregate `g`, in increasing order.
-    pub fn members(&self, g: usize) -> &[u32] {
-        &self.members[self.member_ptr[g] as usize..self.member_ptr[g + 1] as usize]
+impl AggregateGrid {
+    pub fn of(domain: &Domain, dx: f64, support: f64) -> AggregateGrid {
+        AggregateGrid {
+            domain: *domain,
+            side: (AGGREGATE_SPACINGS * dx).max(0.5 * support),
+        }
     }
 
-    pub fn rows(&self) -> usize {
-        self.cell.len()
+    /// The grid for a scene's domain, spacing and kernel.
+    pub fn for_scene(scene: &Scene) -> AggregateGrid {
+        AggregateGrid::of(&scene.domain, scene.dx, scene.kernel.support())
+    }
+
+    /// Lower corner of cell (0, 0), cell side, cells per axis.
+    pub fn layout(&self) -> (DVec2, f64, [usize; 2]) {
+        CellGrid::layout(&self.domain, self.side)
+    }
+
+    pub fn periodic(&self) -> [bool; 2] {
+        self.domain.periodic
+    }
+}
+
+/// One coarse level: a grid of cells and its stencil operator.
+pub struct Level {
+    pub dims: [usize; 2],
+    /// `STENCIL` coefficients per cell, cell-major.
+    pub stencil: Vec<f64>,
+    /// 1 / diagonal, zero where the cell is left out.
+    pub inv_diag: Vec<f64>,
+}
+
+impl Level {
+    pub fn cells(&self) -> usize {
+        self.dims[0] * self.dims[1]
+    }
+
+    pub fn kept(&self, c: usize) -> bool {
+        self.inv_diag[c] > 0.0
+    }
+
+    /// The coefficient of cell `c` on the cell `offset` away.
+    pub fn coefficient(&self, c: usize, offset: [i32; 2]) -> f64 {
+        self.stencil[c * STENCIL + slot(offset)]
+    }
+
+    /// The cell `offset` away from `c`, wrapped along periodic axes; `None` beyond a
+    /// non-periodic edge.
+    pub fn neighbour(&self, c: usize, offset: [i32; 2], periodic: [bool; 2]) -> Option<usize> {
+        let d = self.dims;
+        let at = [(c % d[0]) as i32, (c / d[0]) as i32];
+        let mut out = [0usize; 2];
+        for axis in 0..2 {
+            let v = at[axis] + offset[axis];
+            let n = d[axis] as i32;
+            out[axis] = if periodic[axis] {
+                v.rem_euclid(n) as usize
+            } else if (0..n).contains(&v) {
+                v as usize
+            } else {
+                return None;
+            };
+        }
+        Some(out[1] * d[0] + out[0])
+    }
+
+    fn times(&self, x: &[f64], c: usize, periodic: [bool; 2]) -> f64 {
+        let mut acc = 0.0;
+        for (k, &v) in self.stencil[c * STENCIL..(c + 1) * STENCIL]
+            .iter()
+            .enumerate()
+        {
+            if let Some(t) = self.neighbour(c, offset(k), periodic) {
+                acc += v * x[t];
+            }
+        }
+        acc
+    }
+}
+
+/// The stencil slot of an offset, and back.
+pub fn slot(offset: [i32; 2]) -> usize {
+    ((offset[1] + REACH) * (2 * REACH + 1) + offset[0] + REACH) as usize
+}
+
+pub fn offset(slot: usize) -> [i32; 2] {
+    let w = 2 * REACH + 1;
+    [slot as i32 % w - REACH, slot as i32 / w - REACH]
+}
+
+/// The offset from cell `from` to cell `to` on a grid of `dims`, along periodic axes the
+/// wrapped one within the stencil.
+fn offset_between(from: usize, to: usize, dims: [usize; 2], periodic: [bool; 2]) -> [i32; 2] {
+    let a = [(from % dims[0]) as i32, (from / dims[0]) as i32];
+    let b = [(to % dims[0]) as i32, (to / dims[0]) as i32];
+    let mut o = [0i32; 2];
+    for axis in 0..2 {
+        let mut d = b[axis] - a[axis];
+        if periodic[axis] {
+            let n = dims[axis] as i32;
+            d = d.rem_euclid(n);
+            if 2 * d > n {
+                d -= n;
+            }
+        }
+        assert!(
+            d.abs() <= REACH,
+            "a coupling {d} cells away along axis {axis}: beyond the stencil's reach"
+        );
+        o[axis] = d;
+    }
+    o
+}
+
+/// Writes the accumulated row of a cell, or a zero row where it is left out; returns the
+/// inverse diagonal.
+fn finish_row(row: &mut [f64], scale: f64) -> f64 {
+    let diag = row[slot([0, 0])];
+    if diag > LEFT_OUT * scale {
+        1.0 / diag
+    } else {
+        row.iter_mut().for_each(|v| *v = 0.0);
+        0.0
     }
 }
 
 /// The hierarchy, built for one matrix; `apply` takes that matrix again as level 0.
 pub struct Multigrid {
     fine_rows: usize,
+    periodic: [bool; 2],
     fine_inv_diag: Vec<f64>,
-    levels: Vec<CoarseLevel>,
+    /// Each particle's level-1 cell.
+    cell_of: Vec<u32>,
+    /// Level 1's members: `member_start[c]..member_start[c + 1]` indexes `members`.
+    member_start: Vec<u32>,
+    members: Vec<u32>,
+    levels: Vec<Level>,
     coarsest: DenseSolve,
 }
 
 impl Multigrid {
-    /// Builds the levels of `a`, whose unknowns sit at `position`, from cells of side
-    /// `cell`; or says why it cannot (the solve then falls back to Jacobi alone).
-    pub fn new(a: &Csr, position: &[DVec2], cell: f64) -> Result<Multigrid, String> {
+    /// Builds the levels of `a`, whose unknowns sit at `position`, on `grid`; or says why
+    /// it cannot (the solve then falls back to Jacobi alone).
+    pub fn new(a: &Csr, position: &[DVec2], grid: &AggregateGrid) -> Result<Multigrid, String> {
         let n = a.n();
         assert_eq!(position.len(), n, "one position per unknown");
         if n == 0 {
             return Err("no unknowns".into());
         }
         let fine_inv_diag = inverse_diagonal(a);
-        let mut levels: Vec<CoarseLevel> = Vec::new();
-        if n > COARSEST_ROWS {
-            let lo = position.iter().fold(DVec2::INFINITY, |m, p| m.min(*p));
-            let fine_cell: Vec<UVec2> = position
-                .iter()
-                .map(|p| ((*p - lo) / cell).floor().as_uvec2())
-                .collect();
-            let cells = fine_cell.iter().fold(UVec2::ZERO, |m, c| m.max(*c)) + 1;
-            let first = coarsen(a, &fine_cell, cells, false);
-            if first.rows() == 0 {
-                return Err("no aggregate has couplings".into());
-            }
-            levels.push(first);
-            while let Some(last) = levels.last() {
-                if last.rows() <= COARSEST_ROWS {
-                    break;
-                }
-                let next = coarsen(&last.matrix, &last.cell, last.cells, true);
-                if next.rows() == 0 || next.rows() >= last.rows() {
-                    break;
-                }
-                levels.push(next);
-            }
+        let cells = CellGrid::build(&grid.domain, grid.side, position);
+        let cell_of: Vec<u32> = position.iter().map(|p| cells.key(*p) as u32).collect();
+        let first = first_level(a, &cells, grid.periodic(), &cell_of);
+        let member_start = cells.start().to_vec();
+        let members = cells.order().to_vec();
+        if !(0..first.cells()).any(|c| first.kept(c)) {
+            return Err("no aggregate has couplings".into());
         }
-        let coarsest_matrix = levels.last().map_or(a, |l| &l.matrix);
-        let coarsest = DenseSolve::new(coarsest_matrix)?;
+        let mut levels = vec![first];
+        while let Some(last) = levels.last() {
+            let dims = [last.dims[0].div_ceil(2), last.dims[1].div_ceil(2)];
+            if last.cells() <= COARSEST_ROWS || dims == last.dims {
+                break;
+            }
+            let next = coarser_level(last, dims, grid.periodic());
+            levels.push(next);
+        }
+        let coarsest = DenseSolve::new(levels.last().expect("level 1"), grid.periodic());
         Ok(Multigrid {
             fine_rows: n,
+            periodic: grid.periodic(),
             fine_inv_diag,
+            cell_of,
+            member_start,
+            members,
             levels,
             coarsest,
         })
     }
 
-    /// The coarse levels, finest first.
-    pub fn levels(&self) -> &[CoarseLevel] {
+    /// The coarse levels, finest (level 1) first; the last is solved exactly.
+    pub fn levels(&self) -> &[Level] {
         &self.levels
     }
 
-    /// Rows of the coarsest level, solved exactly.
+    /// Each particle's level-1 cell.
+    pub fn cell_of(&self) -> &[u32] {
+        &self.cell_of
+    }
+
+    /// The particles of level-1 cell `c`, in increasing order.
+    pub fn members(&self, c: usize) -> &[u32] {
+        &self.members[self.member_start[c] as usize..self.member_start[c + 1] as usize]
+    }
+
+    /// Cells of the coarsest level, solved exactly.
     pub fn coarsest_rows(&self) -> usize {
         self.coarsest.n
+    }
+
+    /// Whether the coarsest operator was found singular by constants.
+    pub fn coarsest_singular(&self) -> bool {
+        self.coarsest.singular
     }
 
     /// z = M r: one V-cycle from zero on A z = r, `a` being the matrix the levels were
@@ -132,55 +281,94 @@ impl Multigrid {
             self.fine_rows,
             "the matrix the levels were built from"
         );
-        let x = self.cycle(0, a, r);
-        z.copy_from_slice(&x);
+        let d = &self.fine_inv_diag;
+        // Pre-smoothing, residual, restriction to level 1.
+        z.par_iter_mut()
+            .with_min_len(ROWS)
+            .zip(r.par_iter().zip(d))
+            .for_each(|(z, (r, d))| *z = OMEGA * d * r);
+        let t = fine_residual(a, r, z);
+        let b1: Vec<f64> = (0..self.levels[0].cells())
+            .into_par_iter()
+            .with_min_len(ROWS)
+            .map(|c| self.members(c).iter().map(|&i| t[i as usize]).sum())
+            .collect();
+        let e = self.cycle(0, &b1);
+        // Correction, residual, post-smoothing.
+        let first = &self.levels[0];
+        z.par_iter_mut()
+            .with_min_len(ROWS)
+            .zip(&self.cell_of)
+            .for_each(|(z, &c)| {
+                if first.kept(c as usize) {
+                    *z += OVER_CORRECTION * e[c as usize];
+                }
+            });
+        let t = fine_residual(a, r, z);
+        z.par_iter_mut()
+            .with_min_len(ROWS)
+            .zip(t.par_iter().zip(d))
+            .for_each(|(z, (t, d))| *z += OMEGA * d * t);
     }
 
-    fn cycle(&self, level: usize, a: &Csr, b: &[f64]) -> Vec<f64> {
-        if level == self.levels.len() {
+    /// x on coarse level `k` (0-based into `levels`) for right-hand side `b`.
+    fn cycle(&self, k: usize, b: &[f64]) -> Vec<f64> {
+        if k + 1 == self.levels.len() {
             return self.coarsest.solve(b);
         }
-        let inv_diag = if level == 0 {
-            &self.fine_inv_diag
-        } else {
-            &self.levels[level - 1].inv_diag
-        };
-        let coarse = &self.levels[level];
+        let (level, coarse) = (&self.levels[k], &self.levels[k + 1]);
+        let periodic = self.periodic;
         let mut x: Vec<f64> = b
             .par_iter()
             .with_min_len(ROWS)
-            .zip(inv_diag)
+            .zip(&level.inv_diag)
             .map(|(b, d)| OMEGA * d * b)
             .collect();
         let residual = |x: &[f64]| -> Vec<f64> {
             b.par_iter()
                 .with_min_len(ROWS)
                 .enumerate()
-                .map(|(i, bi)| bi - a.row_dot(i, x))
+                .map(|(c, bc)| bc - level.times(x, c, periodic))
                 .collect()
         };
-        let r = residual(&x);
-        let restricted: Vec<f64> = (0..coarse.rows())
+        let t = residual(&x);
+        let restricted: Vec<f64> = (0..coarse.cells())
             .into_par_iter()
             .with_min_len(ROWS)
-            .map(|g| coarse.members(g).iter().map(|&i| r[i as usize]).sum())
+            .map(|g| {
+                children(g, coarse.dims, level.dims)
+                    .filter(|&c| level.kept(c))
+                    .map(|c| t[c])
+                    .sum()
+            })
             .collect();
-        let e = self.cycle(level + 1, &coarse.matrix, &restricted);
+        let e = self.cycle(k + 1, &restricted);
         x.par_iter_mut()
             .with_min_len(ROWS)
-            .zip(&coarse.aggregate_of)
-            .for_each(|(xi, &g)| {
-                if g != u32::MAX {
-                    *xi += OVER_CORRECTION * e[g as usize];
+            .enumerate()
+            .for_each(|(c, xc)| {
+                if level.kept(c) {
+                    *xc += OVER_CORRECTION * e[parent(c, level.dims, coarse.dims)];
                 }
             });
-        let r = residual(&x);
+        let t = residual(&x);
         x.par_iter_mut()
             .with_min_len(ROWS)
-            .zip(r.par_iter().zip(inv_diag))
-            .for_each(|(xi, (ri, d))| *xi += OMEGA * d * ri);
+            .zip(t.par_iter().zip(&level.inv_diag))
+            .for_each(|(xc, (t, d))| *xc += OMEGA * d * t);
         x
     }
+}
+
+/// Rows per parallel work item; items are joined in order.
+const ROWS: usize = 512;
+
+fn fine_residual(a: &Csr, b: &[f64], x: &[f64]) -> Vec<f64> {
+    b.par_iter()
+        .with_min_len(ROWS)
+        .enumerate()
+        .map(|(i, bi)| bi - a.row_dot(i, x))
+        .collect()
 }
 
 fn inverse_diagonal(a: &Csr) -> Vec<f64> {
@@ -190,184 +378,130 @@ fn inverse_diagonal(a: &Csr) -> Vec<f64> {
         .collect()
 }
 
-/// The next level: unknowns at `cell` on a grid of `cells` grouped into cells of the
-/// grid one step coarser (`halve`: 2 x 2 cells each; otherwise the cells themselves).
-fn coarsen(a: &Csr, cell: &[UVec2], cells: UVec2, halve: bool) -> CoarseLevel {
-    let (coarse_cell, coarse_cells): (Vec<UVec2>, UVec2) = if halve {
-        (cell.iter().map(|c| *c / 2).collect(), (cells + 1) / 2)
-    } else {
-        (cell.to_vec(), cells)
-    };
-    let slot = |c: UVec2| c.y as usize * coarse_cells.x as usize + c.x as usize;
-    // Aggregates numbered in cell order.
-    let mut aggregate_of_cell = vec![u32::MAX; coarse_cells.x as usize * coarse_cells.y as usize];
-    for c in &coarse_cell {
-        aggregate_of_cell[slot(*c)] = 0;
-    }
-    let mut count = 0u32;
-    for g in aggregate_of_cell.iter_mut().filter(|g| **g == 0) {
-        *g = count;
-        count += 1;
-    }
-    let mut aggregate_of: Vec<u32> = coarse_cell
-        .iter()
-        .map(|c| aggregate_of_cell[slot(*c)])
-        .collect();
-    // An aggregate without couplings to the rest has a zero row in P^T A P (up to
-    // round-off): it is left out and the rest renumbered.
-    let (ptr, members) = group(&aggregate_of, count as usize);
-    let keep: Vec<bool> = (0..count as usize)
-        .into_par_iter()
+/// The cells of the finer grid `fine` that make up cell `g` of `coarse`, in cell order.
+pub fn children(g: usize, coarse: [usize; 2], fine: [usize; 2]) -> impl Iterator<Item = usize> {
+    let (x, y) = (2 * (g % coarse[0]), 2 * (g / coarse[0]));
+    (0..4)
+        .map(move |k| (x + k % 2, y + k / 2))
+        .filter(move |&(cx, cy)| cx < fine[0] && cy < fine[1])
+        .map(move |(cx, cy)| cy * fine[0] + cx)
+}
+
+/// The cell of `coarse` that holds cell `c` of `fine`.
+pub fn parent(c: usize, fine: [usize; 2], coarse: [usize; 2]) -> usize {
+    (c / fine[0] / 2) * coarse[0] + (c % fine[0]) / 2
+}
+
+/// Level 1: each cell's row of P^T A P from its members' rows.
+fn first_level(a: &Csr, cells: &CellGrid, periodic: [bool; 2], cell_of: &[u32]) -> Level {
+    let dims = cells.dims();
+    let (start, members) = (cells.start(), cells.order());
+    let mut stencil = vec![0.0; dims[0] * dims[1] * STENCIL];
+    let inv_diag: Vec<f64> = stencil
+        .par_chunks_mut(STENCIL)
         .with_min_len(ROWS)
-        .map(|g| {
-            let mine = &members[ptr[g] as usize..ptr[g + 1] as usize];
-            let (mut diag, mut scale) = (0.0f64, 0.0f64);
-            for &i in mine {
+        .enumerate()
+        .map(|(c, row)| {
+            let mut scale = 0.0;
+            for &i in &members[start[c] as usize..start[c + 1] as usize] {
                 for (j, v) in a.row_entries(i as usize) {
+                    let o = offset_between(c, cell_of[j as usize] as usize, dims, periodic);
+                    row[slot(o)] += v;
                     scale += v.abs();
-                    if aggregate_of[j as usize] == g as u32 {
-                        diag += v;
-                    }
                 }
             }
-            diag > 1e-12 * scale
+            finish_row(row, scale)
         })
         .collect();
-    let mut renumber = vec![u32::MAX; count as usize];
-    let mut kept = 0u32;
-    let mut cell_of_aggregate = Vec::new();
-    for (g, _) in keep.iter().enumerate().filter(|(_, k)| **k) {
-        renumber[g] = kept;
-        kept += 1;
-        cell_of_aggregate.push(coarse_cell[members[ptr[g] as usize] as usize]);
-    }
-    for g in aggregate_of.iter_mut().filter(|g| **g != u32::MAX) {
-        *g = renumber[*g as usize];
-    }
-    let (member_ptr, members) = group(&aggregate_of, kept as usize);
-    let matrix = galerkin(a, &aggregate_of, &member_ptr, &members);
-    let inv_diag = inverse_diagonal(&matrix);
-    CoarseLevel {
-        aggregate_of,
-        member_ptr,
-        members,
-        cell: cell_of_aggregate,
-        cells: coarse_cells,
-        matrix,
+    Level {
+        dims,
+        stencil,
         inv_diag,
     }
 }
 
-/// The unknowns of each of `m` aggregates, in increasing order, as compressed rows.
-fn group(aggregate_of: &[u32], m: usize) -> (Vec<u32>, Vec<u32>) {
-    let mut ptr = vec![0u32; m + 1];
-    for &g in aggregate_of.iter().filter(|&&g| g != u32::MAX) {
-        ptr[g as usize + 1] += 1;
-    }
-    for g in 0..m {
-        ptr[g + 1] += ptr[g];
-    }
-    let mut fill = ptr.clone();
-    let mut members = vec![0u32; ptr[m] as usize];
-    for (i, &g) in aggregate_of.iter().enumerate() {
-        if g != u32::MAX {
-            members[fill[g as usize] as usize] = i as u32;
-            fill[g as usize] += 1;
-        }
-    }
-    (ptr, members)
-}
-
-/// P^T A P, one row per aggregate: its members' entries in order, stably sorted by
-/// coarse column and summed run by run, so each sum has a fixed order.
-fn galerkin(a: &Csr, aggregate_of: &[u32], member_ptr: &[u32], members: &[u32]) -> Csr {
-    let m = member_ptr.len() - 1;
-    let chunks: Vec<(Vec<u32>, Vec<u32>, Vec<f64>)> = (0..m.div_ceil(ROWS))
-        .into_par_iter()
-        .map(|c| {
-            let (mut len, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
-            let mut entries: Vec<(u32, f64)> = Vec::new();
-            for g in c * ROWS..((c + 1) * ROWS).min(m) {
-                entries.clear();
-                for &i in &members[member_ptr[g] as usize..member_ptr[g + 1] as usize] {
-                    for (j, v) in a.row_entries(i as usize) {
-                        let h = aggregate_of[j as usize];
-                        if h != u32::MAX {
-                            entries.push((h, v));
-                        }
+/// The level of `dims` cells over `fine`: each cell's row of P^T A P from its kept
+/// children's rows.
+fn coarser_level(fine: &Level, dims: [usize; 2], periodic: [bool; 2]) -> Level {
+    let cells = dims[0] * dims[1];
+    let mut stencil = vec![0.0; cells * STENCIL];
+    let inv_diag: Vec<f64> = stencil
+        .par_chunks_mut(STENCIL)
+        .with_min_len(ROWS)
+        .enumerate()
+        .map(|(g, row)| {
+            let mut scale = 0.0;
+            for c in children(g, dims, fine.dims).filter(|&c| fine.kept(c)) {
+                for k in 0..STENCIL {
+                    let Some(t) = fine.neighbour(c, offset(k), periodic) else {
+                        continue;
+                    };
+                    if !fine.kept(t) {
+                        continue;
                     }
+                    let v = fine.stencil[c * STENCIL + k];
+                    let o = offset_between(g, parent(t, fine.dims, dims), dims, periodic);
+                    row[slot(o)] += v;
+                    scale += v.abs();
                 }
-                entries.sort_by_key(|e| e.0);
-                let start = cols.len();
-                for &(h, v) in &entries {
-                    if cols.len() > start && *cols.last().unwrap() == h {
-                        *vals.last_mut().unwrap() += v;
-                    } else {
-                        cols.push(h);
-                        vals.push(v);
-                    }
-                }
-                len.push((cols.len() - start) as u32);
             }
-            (len, cols, vals)
+            finish_row(row, scale)
         })
         .collect();
-    let mut row_ptr = Vec::with_capacity(m + 1);
-    row_ptr.push(0u32);
-    let (mut col, mut val) = (Vec::new(), Vec::new());
-    for (len, cols, vals) in chunks {
-        for l in len {
-            row_ptr.push(row_ptr.last().unwrap() + l);
-        }
-        col.extend(cols);
-        val.extend(vals);
-    }
-    let symbolic = SymbolicSparseColMat::new_checked(m, m, row_ptr, None, col);
-    Csr {
-        matrix: SparseColMat::new(symbolic, val),
+    Level {
+        dims,
+        stencil,
+        inv_diag,
     }
 }
 
-/// The coarsest level's exact solve: a dense Cholesky factorisation, in a fixed order.
-/// Where the operator is singular by constants (its rows sum to zero), the constants'
-/// rank-one term is added before factorising and the mean is removed from the right-hand
-/// side and the solution: the pseudo-inverse on the range. A pivot that vanishes all the
-/// same (a second component) pins its unknown to zero, which keeps the solve symmetric.
+/// The coarsest level's exact solve: a dense Cholesky factorisation, right-looking, in a
+/// fixed order. Where the operator is singular by constants, the constants' rank-one term
+/// (over the kept cells) is added before factorising and the mean over the kept cells is
+/// removed from the right-hand side and the solution: the pseudo-inverse on the range. A
+/// pivot that vanishes all the same (a left-out cell, a second component) pins its unknown
+/// to zero, which keeps the solve symmetric.
 struct DenseSolve {
     n: usize,
     /// Row-major lower triangle; a dropped pivot leaves its column zero.
     l: Vec<f64>,
+    kept: Vec<bool>,
     singular: bool,
 }
 
 impl DenseSolve {
-    fn new(a: &Csr) -> Result<DenseSolve, String> {
-        let n = a.n();
+    fn new(level: &Level, periodic: [bool; 2]) -> DenseSolve {
+        let n = level.cells();
         let mut l = vec![0.0; n * n];
-        let (mut largest_diag, mut largest_sum, mut diag_sum) = (0.0f64, 0.0f64, 0.0f64);
-        for i in 0..n {
-            let mut sum = 0.0;
-            for (j, v) in a.row_entries(i) {
-                l[i * n + j as usize] = v;
-                sum += v;
+        for c in 0..n {
+            for k in 0..STENCIL {
+                if let Some(t) = level.neighbour(c, offset(k), periodic) {
+                    l[c * n + t] += level.stencil[c * STENCIL + k];
+                }
             }
-            let d = l[i * n + i];
-            largest_diag = largest_diag.max(d.abs());
+        }
+        let kept: Vec<bool> = (0..n).map(|c| level.kept(c)).collect();
+        let (mut largest_diag, mut largest_sum, mut diag_sum, mut count) = (0.0f64, 0.0f64, 0.0, 0);
+        for c in (0..n).filter(|&c| kept[c]) {
+            let sum: f64 = l[c * n..(c + 1) * n].iter().sum();
+            largest_diag = largest_diag.max(l[c * n + c]);
             largest_sum = largest_sum.max(sum.abs());
-            diag_sum += d;
+            diag_sum += l[c * n + c];
+            count += 1;
         }
-        if largest_diag == 0.0 {
-            return Err("the coarsest level has no couplings".into());
-        }
-        let singular = largest_sum <= 1e-10 * largest_diag;
+        let singular = largest_sum <= SINGULAR_ROW_SUM * largest_diag;
         if singular {
-            let shift = diag_sum / (n * n) as f64;
-            l.iter_mut().for_each(|v| *v += shift);
+            let shift = diag_sum / (count * count) as f64;
+            for i in (0..n).filter(|&i| kept[i]) {
+                for j in (0..n).filter(|&j| kept[j]) {
+                    l[i * n + j] += shift;
+                }
+            }
         }
-        let original: Vec<f64> = (0..n).map(|i| l[i * n + i]).collect();
+        let original: Vec<f64> = (0..n).map(|k| l[k * n + k]).collect();
         for k in 0..n {
-            let pivot = l[k * n + k] - (0..k).map(|j| l[k * n + j] * l[k * n + j]).sum::<f64>();
-            if pivot <= 1e-12 * original[k].abs().max(1e-300) {
+            let pivot = l[k * n + k];
+            if !kept[k] || pivot <= PINNED_PIVOT * original[k].abs() || pivot <= 0.0 {
                 for i in k..n {
                     l[i * n + k] = 0.0;
                 }
@@ -376,54 +510,76 @@ impl DenseSolve {
             let root = pivot.sqrt();
             l[k * n + k] = root;
             for i in k + 1..n {
-                let s = l[i * n + k] - (0..k).map(|j| l[i * n + j] * l[k * n + j]).sum::<f64>();
-                l[i * n + k] = s / root;
+                l[i * n + k] /= root;
+            }
+            for i in k + 1..n {
+                let lik = l[i * n + k];
+                for j in k + 1..=i {
+                    l[i * n + j] -= lik * l[j * n + k];
+                }
             }
         }
-        Ok(DenseSolve { n, l, singular })
+        DenseSolve {
+            n,
+            l,
+            kept,
+            singular,
+        }
     }
 
     fn solve(&self, b: &[f64]) -> Vec<f64> {
         let n = self.n;
         let l = &self.l;
-        let mut y = b.to_vec();
+        let mut y: Vec<f64> = b
+            .iter()
+            .zip(&self.kept)
+            .map(|(b, k)| if *k { *b } else { 0.0 })
+            .collect();
         if self.singular {
-            remove_mean(&mut y);
+            self.remove_mean(&mut y);
         }
         for k in 0..n {
             let d = l[k * n + k];
-            y[k] = if d == 0.0 {
-                0.0
-            } else {
-                (y[k] - (0..k).map(|j| l[k * n + j] * y[j]).sum::<f64>()) / d
-            };
+            y[k] = if d == 0.0 { 0.0 } else { y[k] / d };
+            for i in k + 1..n {
+                y[i] -= l[i * n + k] * y[k];
+            }
         }
         for k in (0..n).rev() {
             let d = l[k * n + k];
-            y[k] = if d == 0.0 {
-                0.0
-            } else {
-                (y[k] - (k + 1..n).map(|i| l[i * n + k] * y[i]).sum::<f64>()) / d
-            };
+            let mut s = y[k];
+            for i in k + 1..n {
+                s -= l[i * n + k] * y[i];
+            }
+            y[k] = if d == 0.0 { 0.0 } else { s / d };
         }
         if self.singular {
-            remove_mean(&mut y);
+            self.remove_mean(&mut y);
         }
         y
     }
-}
 
-fn remove_mean(x: &mut [f64]) {
-    let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
-    x.iter_mut().for_each(|v| *v -= mean);
+    fn remove_mean(&self, x: &mut [f64]) {
+        let (sum, count) = x
+            .iter()
+            .zip(&self.kept)
+            .filter(|(_, k)| **k)
+            .fold((0.0, 0usize), |(s, c), (v, _)| (s + v, c + 1));
+        let mean = sum / count.max(1) as f64;
+        for (v, k) in x.iter_mut().zip(&self.kept) {
+            *v = if *k { *v - mean } else { 0.0 };
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::cpu::ppe::{Preconditioning, pcg_preconditioned};
+    use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
-    /// A chain of `n` unknowns one spacing apart with unit couplings.
+    /// A chain of `n` unknowns one spacing apart with unit couplings, and `extra` unknowns
+    /// without any.
     fn chain(n: usize, extra: usize) -> Csr {
         let (mut ptr, mut col, mut val) = (vec![0u32], Vec::new(), Vec::new());
         for i in 0..n + extra {
@@ -449,17 +605,32 @@ mod tests {
         }
     }
 
+    /// Cells of two spacings along a line from -0.5 to `length`.
+    fn line(length: f64) -> AggregateGrid {
+        AggregateGrid {
+            domain: Domain {
+                min: DVec2::new(-0.5, -0.5),
+                max: DVec2::new(length, 0.5),
+                periodic: [false, false],
+            },
+            side: 2.0,
+        }
+    }
+
     #[test]
-    fn an_aggregate_without_couplings_is_left_out() {
-        // 600 unknowns in a chain and one far away with no couplings: its aggregate is
-        // left out on the first level, and the chain's solve is unaffected.
+    fn a_cell_without_couplings_is_left_out() {
+        // 600 unknowns in a chain, then one far away with no couplings: its cell is left
+        // out on level 1, and the chain's solve is unaffected.
         let a = chain(600, 1);
         let mut position: Vec<DVec2> = (0..600).map(|i| DVec2::new(i as f64, 0.0)).collect();
         position.push(DVec2::new(1000.0, 0.0));
-        let mg = Multigrid::new(&a, &position, 2.0).unwrap();
+        let mg = Multigrid::new(&a, &position, &line(1001.0)).unwrap();
         let first = &mg.levels()[0];
-        assert_eq!(first.rows(), 300);
-        assert_eq!(first.aggregate_of[600], u32::MAX);
+        // Cell faces sit at odd spacings: particles 1 and 2 share a cell.
+        assert_eq!(mg.members(mg.cell_of()[1] as usize), &[1, 2]);
+        let lone = mg.cell_of()[600] as usize;
+        assert!(!first.kept(lone));
+        assert!((0..600).all(|i| first.kept(mg.cell_of()[i] as usize)));
         assert!(mg.coarsest_rows() <= COARSEST_ROWS);
         let mean = (0..600).map(|i| (i as f64).sin()).sum::<f64>() / 600.0;
         let b: Vec<f64> = (0..601)
@@ -490,6 +661,36 @@ mod tests {
     fn no_couplings_at_all_is_an_error() {
         let a = chain(0, 300);
         let position: Vec<DVec2> = (0..300).map(|i| DVec2::new(3.0 * i as f64, 0.0)).collect();
-        assert!(Multigrid::new(&a, &position, 2.0).is_err());
+        assert!(Multigrid::new(&a, &position, &line(900.0)).is_err());
+    }
+
+    #[test]
+    fn offsets_wrap_within_the_stencil() {
+        for k in 0..STENCIL {
+            assert_eq!(slot(offset(k)), k);
+        }
+        // Periodic axes of 2 to 7 cells: every cell's offset to every other lands inside
+        // the stencil and leads back to it.
+        for n in 2..8usize {
+            let level = Level {
+                dims: [n, 1],
+                stencil: vec![0.0; n * STENCIL],
+                inv_diag: vec![0.0; n],
+            };
+            for from in 0..n {
+                for to in 0..n {
+                    if (to as i32 - from as i32).rem_euclid(n as i32) > REACH
+                        && (from as i32 - to as i32).rem_euclid(n as i32) > REACH
+                    {
+                        continue;
+                    }
+                    let o = offset_between(from, to, [n, 1], [true, false]);
+                    assert_eq!(level.neighbour(from, o, [true, false]), Some(to));
+                }
+            }
+        }
+        assert_eq!(parent(10, [4, 3], [2, 2]), 3);
+        let kids: Vec<usize> = children(1, [2, 2], [3, 3]).collect();
+        assert_eq!(kids, vec![2, 5]);
     }
 }

@@ -115,7 +115,7 @@ impl CellGrid {
         c
     }
 
-    fn key(&self, p: DVec2) -> usize {
+    pub fn key(&self, p: DVec2) -> usize {
         let c = self.coord(p);
         c[1] as usize * self.dims[0] + c[0] as usize
     }

@@ -2,7 +2,7 @@
 //! crate docs, run in the plan's order.
 
 use crate::cpu::ghosts::{GhostLists, ghosts};
-use crate::cpu::multigrid::Multigrid;
+use crate::cpu::multigrid::{AggregateGrid, Multigrid};
 use crate::cpu::neighbours::{NeighbourLists, NeighbourOverflow};
 use crate::cpu::ppe::{self, PcgReport, Preconditioning};
 use crate::cpu::stages::{self, Neighbourhood};
@@ -229,7 +229,8 @@ impl CpuSolver {
                 None,
             ),
             Preconditioner::Multigrid => {
-                (None, Some(Multigrid::new(&system.matrix, position, cell)))
+                let grid = AggregateGrid::for_scene(s);
+                (None, Some(Multigrid::new(&system.matrix, position, &grid)))
             }
         };
         let preconditioning = match (&two_level, &multigrid) {
