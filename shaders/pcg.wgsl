@@ -1,4 +1,8 @@
-// Jacobi-preconditioned conjugate gradient on the assembled PPE, entirely on the device.
+// Preconditioned conjugate gradient on the assembled PPE, entirely on the device. With the
+// diagonal (Jacobi) as preconditioner, z = r / diag is fused into `start` and `update`;
+// with the multigrid (shaders/multigrid.wgsl) the residual passes `start_residual` and
+// `update_residual` leave r, the V-cycle writes z, and `start_direction` / `rz_partials`
+// take the dot products.
 // The vectors x (pressure), r, z, d and q live in one buffer, n entries each. Dot products
 // are two-level and fixed in order: each workgroup reduces its 256 entries in a tree into
 // `partials`, then one workgroup sums the partials and derives the step's scalars. No float
@@ -221,4 +225,64 @@ fn direction(@builtin(global_invocation_id) gid: vec3<u32>) {
     if i < pp.n {
         vectors[dv(i)] = vectors[zv(i)] + scalars[BETA] * vectors[dv(i)];
     }
+}
+
+// ---- With a separate preconditioner (the multigrid): r here, z from its passes. ----
+
+// r = b - A x.
+@compute @workgroup_size(256)
+fn start_residual(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i < pp.n {
+        vectors[rv(i)] = rhs[i] - row_times(i, xv(0u));
+    }
+}
+
+// d = z; partials of r.z, r.r, b.b.
+@compute @workgroup_size(256)
+fn start_direction(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let i = gid.x;
+    var rz = 0.0;
+    var rr = 0.0;
+    var bb = 0.0;
+    if i < pp.n {
+        let r = vectors[rv(i)];
+        let z = vectors[zv(i)];
+        vectors[dv(i)] = z;
+        rz = r * z;
+        rr = r * r;
+        bb = rhs[i] * rhs[i];
+    }
+    sa[lid.x] = rz;
+    sb[lid.x] = rr;
+    sc[lid.x] = bb;
+    write_partials(lid.x, wid.x);
+}
+
+// x += alpha d, r -= alpha q.
+@compute @workgroup_size(256)
+fn update_residual(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i < pp.n {
+        let alpha = scalars[ALPHA];
+        vectors[xv(i)] += alpha * vectors[dv(i)];
+        vectors[rv(i)] -= alpha * vectors[qv(i)];
+    }
+}
+
+// Partials of r.z and r.r.
+@compute @workgroup_size(256)
+fn rz_partials(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let i = gid.x;
+    var rz = 0.0;
+    var rr = 0.0;
+    if i < pp.n {
+        let r = vectors[rv(i)];
+        rz = r * vectors[zv(i)];
+        rr = r * r;
+    }
+    sa[lid.x] = rz;
+    sb[lid.x] = rr;
+    sc[lid.x] = 0.0;
+    write_partials(lid.x, wid.x);
 }

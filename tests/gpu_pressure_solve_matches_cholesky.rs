@@ -84,6 +84,7 @@ fn assembly_and_pcg_match_the_cpu() {
                 max_iterations: 5000,
                 check_every: 10,
             },
+            None,
         )
         .unwrap();
     assert!(report.converged, "{report:?}");

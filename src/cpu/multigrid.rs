@@ -60,12 +60,16 @@ pub const PINNED_PIVOT: f64 = 1e-5;
 
 /// The cells of level 1: squares of `AGGREGATE_SPACINGS` spacings, or half the kernel's
 /// support where that is larger, laid out as [`CellGrid::layout`] lays out the neighbour
-/// grid (whole cells along periodic axes, a margin along the others, faces off the lattice).
+/// grid (whole cells along periodic axes, a margin along the others) and moved a quarter
+/// spacing further, so that no face lies on the fluid's lattice (half spacings) or on a
+/// wall's (whole spacings), where f32 and f64 could bin a particle differently.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AggregateGrid {
     pub domain: Domain,
     /// The least cell side; periodic axes stretch it to a whole number of cells.
     pub side: f64,
+    /// The particle spacing.
+    pub dx: f64,
 }
 
 impl AggregateGrid {
@@ -73,6 +77,7 @@ impl AggregateGrid {
         AggregateGrid {
             domain: *domain,
             side: (AGGREGATE_SPACINGS * dx).max(0.5 * support),
+            dx,
         }
     }
 
@@ -83,7 +88,8 @@ impl AggregateGrid {
 
     /// Lower corner of cell (0, 0), cell side, cells per axis.
     pub fn layout(&self) -> (DVec2, f64, [usize; 2]) {
-        CellGrid::layout(&self.domain, self.side)
+        let (origin, cell, dims) = CellGrid::layout(&self.domain, self.side);
+        (origin - 0.25 * self.dx, cell, dims)
     }
 
     pub fn periodic(&self) -> [bool; 2] {
@@ -218,7 +224,7 @@ impl Multigrid {
             return Err("no unknowns".into());
         }
         let fine_inv_diag = inverse_diagonal(a);
-        let cells = CellGrid::build(&grid.domain, grid.side, position);
+        let cells = CellGrid::with_layout(grid.layout(), grid.periodic(), position);
         let cell_of: Vec<u32> = position.iter().map(|p| cells.key(*p) as u32).collect();
         let first = first_level(a, &cells, grid.periodic(), &cell_of);
         let member_start = cells.start().to_vec();
@@ -227,12 +233,8 @@ impl Multigrid {
             return Err("no aggregate has couplings".into());
         }
         let mut levels = vec![first];
-        while let Some(last) = levels.last() {
-            let dims = [last.dims[0].div_ceil(2), last.dims[1].div_ceil(2)];
-            if last.cells() <= COARSEST_ROWS || dims == last.dims {
-                break;
-            }
-            let next = coarser_level(last, dims, grid.periodic());
+        for &dims in &level_dims(cells.dims())[1..] {
+            let next = coarser_level(levels.last().expect("level 1"), dims, grid.periodic());
             levels.push(next);
         }
         let coarsest = DenseSolve::new(levels.last().expect("level 1"), grid.periodic());
@@ -358,6 +360,20 @@ impl Multigrid {
             .for_each(|(xc, (t, d))| *xc += OMEGA * d * t);
         x
     }
+}
+
+/// The cells per axis of each coarse level, level 1's first: each halves the one before
+/// until one has at most `COARSEST_ROWS` cells (or cannot shrink).
+pub fn level_dims(first: [usize; 2]) -> Vec<[usize; 2]> {
+    let mut dims = vec![first];
+    while let Some(&last) = dims.last() {
+        let next = [last[0].div_ceil(2), last[1].div_ceil(2)];
+        if last[0] * last[1] <= COARSEST_ROWS || next == last {
+            break;
+        }
+        dims.push(next);
+    }
+    dims
 }
 
 /// Rows per parallel work item; items are joined in order.
@@ -545,13 +561,13 @@ impl DenseSolve {
                 y[i] -= l[i * n + k] * y[k];
             }
         }
+        // Backward by columns, as the device does it.
         for k in (0..n).rev() {
             let d = l[k * n + k];
-            let mut s = y[k];
-            for i in k + 1..n {
-                s -= l[i * n + k] * y[i];
+            y[k] = if d == 0.0 { 0.0 } else { y[k] / d };
+            for i in 0..k {
+                y[i] -= l[k * n + i] * y[k];
             }
-            y[k] = if d == 0.0 { 0.0 } else { s / d };
         }
         if self.singular {
             self.remove_mean(&mut y);
@@ -614,6 +630,7 @@ mod tests {
                 periodic: [false, false],
             },
             side: 2.0,
+            dx: 1.0,
         }
     }
 

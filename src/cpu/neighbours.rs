@@ -50,12 +50,21 @@ impl CellGrid {
 
     /// Bins `positions` into cells of side at least `radius`.
     pub fn build(domain: &Domain, radius: f64, positions: &[DVec2]) -> CellGrid {
-        let (origin, cell, dims) = Self::layout(domain, radius);
+        Self::with_layout(Self::layout(domain, radius), domain.periodic, positions)
+    }
+
+    /// Bins `positions` into the cells of a given layout (lower corner, side, cells per
+    /// axis), wrapping along the `periodic` axes.
+    pub fn with_layout(
+        (origin, cell, dims): (DVec2, f64, [usize; 2]),
+        periodic: [bool; 2],
+        positions: &[DVec2],
+    ) -> CellGrid {
         let mut grid = CellGrid {
             origin,
             cell,
             dims,
-            periodic: domain.periodic,
+            periodic,
             start: vec![0; dims[0] * dims[1] + 1],
             order: vec![0; positions.len()],
         };

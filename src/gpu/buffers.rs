@@ -45,7 +45,8 @@ pub struct GpuGhost {
     pub pad: u32,
 }
 
-/// A storage buffer holding `data` (at least 4 bytes: empty bindings are not allowed).
+/// A storage buffer holding `data`; empty data gets one zeroed element, as empty bindings
+/// are not allowed and a shader's array needs room for one of its elements.
 pub fn storage<T: Pod>(
     ctx: &GpuContext,
     label: &str,
@@ -56,7 +57,7 @@ pub fn storage<T: Pod>(
     ctx.check_size(label, bytes.len() as u64)?;
     let padded;
     let contents = if bytes.is_empty() {
-        padded = [0u8; 4];
+        padded = vec![0u8; std::mem::size_of::<T>().max(4)];
         &padded[..]
     } else {
         bytes

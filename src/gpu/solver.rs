@@ -7,7 +7,7 @@
 use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
-    Advection, Divergence, FringeForce, FringePass, MaxSpeed, MbtGhosts, MeanVelocity,
+    Advection, Divergence, FringeForce, FringePass, MaxSpeed, MbtGhosts, MeanVelocity, Multigrid,
     NeighbourSearch, Pcg, PcgBuffers, PcgLimits, PpeAssemble, Projection, Reorder, Shifting,
     Viscous, WallForcePass,
 };
@@ -99,6 +99,8 @@ struct Passes {
     divergence: (Divergence, wgpu::BindGroup),
     assemble: (PpeAssemble, wgpu::BindGroup),
     pcg: (Pcg, PcgBuffers, wgpu::BindGroup),
+    /// The multigrid preconditioner's levels, where the scene asks for it.
+    multigrid: Option<Multigrid>,
     projection: (Projection, wgpu::BindGroup),
     speed_projected: MaxSpeed,
     shifting: Option<Shifting>,
@@ -143,6 +145,10 @@ impl Passes {
         let pcg = Pcg::new(ctx);
         let pcg_buffers = pcg.buffers(ctx, state.n_total)?;
         let pcg_bind = pcg.bind(ctx, state, &pcg_buffers);
+        let multigrid = match scene.preconditioner {
+            Preconditioner::Multigrid => Some(Multigrid::new(ctx, scene, state, &pcg_buffers)?),
+            _ => None,
+        };
         let projection = Projection::new(ctx, kind);
         let projection_bind = projection.bind(ctx, state);
         let speed_projected = MaxSpeed::new(ctx, &state.v_star, state.n_total)?;
@@ -178,6 +184,7 @@ impl Passes {
             divergence: (divergence, divergence_bind),
             assemble: (assemble, assemble_bind),
             pcg: (pcg, pcg_buffers, pcg_bind),
+            multigrid,
             projection: (projection, projection_bind),
             speed_projected,
             shifting,
@@ -209,9 +216,9 @@ impl GpuSolver {
         time: f64,
         choice: &AdapterChoice,
     ) -> Result<GpuSolver, GpuError> {
-        if scene.preconditioner != Preconditioner::Jacobi {
+        if scene.preconditioner == Preconditioner::TwoLevel {
             return Err(GpuError::NotOnGpu(format!(
-                "solver.preconditioner = \"{}\" (CPU only; the GPU's is \"jacobi\")",
+                "solver.preconditioner = \"{}\" (CPU only; the GPU's are \"jacobi\" and \"multigrid\")",
                 scene.preconditioner.name()
             )));
         }
@@ -374,6 +381,9 @@ impl GpuSolver {
         mark(&mut encoder, 5);
         ps.assemble.0.record(&mut encoder, &ps.assemble.1, st);
         mark(&mut encoder, 6);
+        if let Some(mg) = &ps.multigrid {
+            mg.record_levels(&mut encoder);
+        }
         self.ctx.queue.submit([encoder.finish()]);
         let tolerance = s.tolerance.max(GPU_TOLERANCE_FLOOR);
         let pcg = ps
@@ -389,6 +399,7 @@ impl GpuSolver {
                     max_iterations: s.max_iterations,
                     check_every: CHECK_EVERY,
                 },
+                ps.multigrid.as_ref(),
             )
             .map_err(|e| gpu_error(step, e))?;
 

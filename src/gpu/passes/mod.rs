@@ -4,6 +4,7 @@
 mod fringe;
 mod ghosts;
 mod motion;
+mod multigrid;
 mod neighbours;
 mod particle_sum;
 mod ppe;
@@ -13,6 +14,7 @@ mod wall_force;
 pub use fringe::{FringeForce, FringePass};
 pub use ghosts::MbtGhosts;
 pub use motion::{Advection, MaxSpeed, MeanVelocity, ShiftParams, Shifting};
+pub use multigrid::{DeviceLevel, Multigrid};
 pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgLimits, PcgParams, PpeAssemble};

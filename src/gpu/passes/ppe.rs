@@ -1,7 +1,8 @@
 //! `shaders/ppe_assemble.wgsl` and `shaders/pcg.wgsl`: the pressure Poisson system on the
-//! device and its Jacobi-preconditioned CG. CPU twins: [`crate::cpu::ppe::assemble`] and
+//! device and its preconditioned CG (the diagonal, or the multigrid of `super::multigrid`). CPU twins: [`crate::cpu::ppe::assemble`] and
 //! [`crate::cpu::ppe::pcg`].
 
+use super::Multigrid;
 use super::{
     Binding, ROWS, bind_group, bind_group_layout, compute_pipeline, dispatch, groups, pipelines,
 };
@@ -105,6 +106,13 @@ pub struct PcgBuffers {
     staging: wgpu::Buffer,
 }
 
+impl PcgBuffers {
+    /// x, r, z, d and q, `n` entries each: the multigrid reads r and writes z here.
+    pub fn vectors(&self) -> &wgpu::Buffer {
+        &self.vectors
+    }
+}
+
 pub struct Pcg {
     layout: wgpu::BindGroupLayout,
     sums: wgpu::ComputePipeline,
@@ -117,6 +125,10 @@ pub struct Pcg {
     update: wgpu::ComputePipeline,
     reduce_beta: wgpu::ComputePipeline,
     direction: wgpu::ComputePipeline,
+    start_residual: wgpu::ComputePipeline,
+    start_direction: wgpu::ComputePipeline,
+    update_residual: wgpu::ComputePipeline,
+    rz_partials: wgpu::ComputePipeline,
 }
 
 impl Pcg {
@@ -140,6 +152,10 @@ impl Pcg {
             "update",
             "reduce_beta",
             "direction",
+            "start_residual",
+            "start_direction",
+            "update_residual",
+            "rz_partials",
         ];
         // The kernel family does not enter the solve.
         let mut p = pipelines(
@@ -163,6 +179,10 @@ impl Pcg {
             update: next(),
             reduce_beta: next(),
             direction: next(),
+            start_residual: next(),
+            start_direction: next(),
+            update_residual: next(),
+            rz_partials: next(),
             layout,
         }
     }
@@ -234,7 +254,8 @@ impl Pcg {
     }
 
     /// Solves for `state.pressure` (warm start from its contents), reading the residual back
-    /// every `limits.check_every` iterations.
+    /// every `limits.check_every` iterations; preconditioned by the diagonal, or by one
+    /// V-cycle of `multigrid` (its levels built for this system).
     pub fn solve(
         &self,
         ctx: &GpuContext,
@@ -242,6 +263,7 @@ impl Pcg {
         b: &PcgBuffers,
         bind: &wgpu::BindGroup,
         limits: PcgLimits,
+        multigrid: Option<&Multigrid>,
     ) -> Result<PcgReport, GpuError> {
         let PcgLimits {
             tolerance,
@@ -257,11 +279,22 @@ impl Pcg {
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         encoder.copy_buffer_to_buffer(&s.pressure, 0, &b.vectors, 0, n_bytes);
         self.dispatch(&mut encoder, bind, &means);
-        self.dispatch(
-            &mut encoder,
-            bind,
-            &[(&self.start, g), (&self.reduce_start, 1)],
-        );
+        match multigrid {
+            None => self.dispatch(
+                &mut encoder,
+                bind,
+                &[(&self.start, g), (&self.reduce_start, 1)],
+            ),
+            Some(mg) => {
+                self.dispatch(&mut encoder, bind, &[(&self.start_residual, g)]);
+                mg.record_cycle(&mut encoder);
+                self.dispatch(
+                    &mut encoder,
+                    bind,
+                    &[(&self.start_direction, g), (&self.reduce_start, 1)],
+                );
+            }
+        }
         let scalars = self.read_scalars(ctx, encoder, b)?;
         let bb = scalars[BB] as f64;
         let mut residual = if bb > 0.0 {
@@ -281,7 +314,30 @@ impl Pcg {
             let k = check_every.min(max_iterations - iterations).max(1);
             let mut encoder = ctx.device.create_command_encoder(&Default::default());
             for _ in 0..k {
-                self.dispatch(&mut encoder, bind, &iteration);
+                match multigrid {
+                    None => self.dispatch(&mut encoder, bind, &iteration),
+                    Some(mg) => {
+                        self.dispatch(
+                            &mut encoder,
+                            bind,
+                            &[
+                                (&self.matvec, g),
+                                (&self.reduce_alpha, 1),
+                                (&self.update_residual, g),
+                            ],
+                        );
+                        mg.record_cycle(&mut encoder);
+                        self.dispatch(
+                            &mut encoder,
+                            bind,
+                            &[
+                                (&self.rz_partials, g),
+                                (&self.reduce_beta, 1),
+                                (&self.direction, g),
+                            ],
+                        );
+                    }
+                }
             }
             let scalars = self.read_scalars(ctx, encoder, b)?;
             iterations += k;

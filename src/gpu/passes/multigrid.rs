@@ -1,0 +1,451 @@
+//! `shaders/multigrid.wgsl`: the aggregation multigrid preconditioner on the device, its
+//! levels built every step and its V-cycle recorded between the CG's residual update and
+//! its next direction. CPU twin: [`crate::cpu::multigrid`], whose constants it takes.
+
+use super::{Binding, GridParams, PrefixScan, ROWS, bind_group, bind_group_layout, pipelines};
+use super::{PcgBuffers, dispatch, pipelines_with};
+use crate::cpu::multigrid::{
+    AggregateGrid, LEFT_OUT, OMEGA, OVER_CORRECTION, PINNED_PIVOT, SINGULAR_ROW_SUM, STENCIL,
+    level_dims,
+};
+use crate::gpu::buffers;
+use crate::gpu::context::{GpuContext, GpuError};
+use crate::gpu::state::{GpuState, Scales};
+use crate::scene::Scene;
+use crate::sph::kernel::KernelKind;
+use bytemuck::{Pod, Zeroable};
+
+/// WGSL: `MgParams` in shaders/multigrid.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+struct MgParams {
+    n: u32,
+    fine_x: u32,
+    fine_y: u32,
+    coarse_x: u32,
+    coarse_y: u32,
+    periodic_x: u32,
+    periodic_y: u32,
+    fine_stencil: u32,
+    coarse_stencil: u32,
+    fine_diag: u32,
+    coarse_diag: u32,
+    fine_cells: u32,
+    coarse_cells: u32,
+    total: u32,
+    dense: u32,
+    dense_n: u32,
+}
+
+const WORKGROUP: u32 = 256;
+
+/// Workgroups of 256 for `count` invocations, spread over y past the per-dimension limit.
+fn spread(count: u32) -> (u32, u32) {
+    let groups = count.div_ceil(WORKGROUP).max(1);
+    let x = groups.min(65535);
+    (x, groups.div_ceil(x))
+}
+
+/// One coarse level's place in the device buffers.
+#[derive(Clone, Copy, Debug)]
+struct LevelLayout {
+    dims: [u32; 2],
+    stencil: u32,
+    diag: u32,
+    cells_at: u32,
+}
+
+impl LevelLayout {
+    fn cells(&self) -> u32 {
+        self.dims[0] * self.dims[1]
+    }
+}
+
+/// A coarse level as the device built it, read back for comparison with the CPU twin.
+#[derive(Clone, Debug)]
+pub struct DeviceLevel {
+    pub dims: [usize; 2],
+    pub stencil: Vec<f32>,
+    pub inv_diag: Vec<f32>,
+}
+
+struct Pipelines {
+    galerkin_particles: wgpu::ComputePipeline,
+    galerkin: wgpu::ComputePipeline,
+    smooth_particles: wgpu::ComputePipeline,
+    residual_particles: wgpu::ComputePipeline,
+    restrict_particles: wgpu::ComputePipeline,
+    correct_particles: wgpu::ComputePipeline,
+    post_smooth_particles: wgpu::ComputePipeline,
+    smooth_level: wgpu::ComputePipeline,
+    residual_level: wgpu::ComputePipeline,
+    restrict_level: wgpu::ComputePipeline,
+    correct_level: wgpu::ComputePipeline,
+    post_smooth_level: wgpu::ComputePipeline,
+    factor: wgpu::ComputePipeline,
+    coarsest_solve: wgpu::ComputePipeline,
+}
+
+/// The device's multigrid: the aggregate grid's cell sort (the neighbour search's
+/// `cell_keys`, `scatter` and `sort_cells` on that grid), the levels' stencils and inverse
+/// diagonals in `ops`, the levels' vectors and the coarsest factor in `work`.
+pub struct Multigrid {
+    n: u32,
+    cell_keys: wgpu::ComputePipeline,
+    scatter: wgpu::ComputePipeline,
+    sort_cells: wgpu::ComputePipeline,
+    sort_bind: wgpu::BindGroup,
+    scan: PrefixScan,
+    p: Pipelines,
+    /// Bind group k pairs level k (0: the particles) with level k + 1; the last holds the
+    /// coarsest level alone.
+    binds: Vec<wgpu::BindGroup>,
+    levels: Vec<LevelLayout>,
+    pub keys: wgpu::Buffer,
+    pub cell_start: wgpu::Buffer,
+    pub cursor: wgpu::Buffer,
+    pub order: wgpu::Buffer,
+    pub ops: wgpu::Buffer,
+    pub work: wgpu::Buffer,
+    ops_len: usize,
+}
+
+impl Multigrid {
+    /// The levels for `state`'s particles on the scene's aggregate grid, bound to the
+    /// PCG's vectors (r in, z out).
+    pub fn new(
+        ctx: &GpuContext,
+        scene: &Scene,
+        state: &GpuState,
+        pcg: &PcgBuffers,
+    ) -> Result<Multigrid, GpuError> {
+        use Binding::*;
+        let n = state.n_total;
+        let s = Scales::of(scene);
+        let grid = AggregateGrid::for_scene(scene);
+        let (origin, cell, dims) = grid.layout();
+        let size = scene.domain.size() / s.length;
+        let first_cells = (dims[0] * dims[1]) as u32;
+        let grid_params = GridParams {
+            origin: [
+                ((origin.x - s.origin.x) / s.length) as f32,
+                ((origin.y - s.origin.y) / s.length) as f32,
+            ],
+            inv_cell: (s.length / cell) as f32,
+            support: (scene.kernel.support() / s.length) as f32,
+            dims: [dims[0] as u32, dims[1] as u32],
+            periodic: [
+                scene.domain.periodic[0] as u32,
+                scene.domain.periodic[1] as u32,
+            ],
+            size: [size.x as f32, size.y as f32],
+            n,
+            cells: first_cells,
+        };
+        // The neighbour search's layout and entry points, on the aggregate grid.
+        let sort_layout = bind_group_layout(
+            ctx,
+            "multigrid cells",
+            &[
+                Uniform, Read, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite,
+            ],
+        );
+        let mut sort = pipelines(
+            ctx,
+            "multigrid cells",
+            include_str!("../../../shaders/neighbours.wgsl"),
+            &sort_layout,
+            &["cell_keys", "scatter", "sort_cells"],
+            scene.kernel.kind,
+        )
+        .into_iter();
+        let mut next_sort = || sort.next().expect("one pipeline per entry point");
+        let (cell_keys, scatter, sort_cells) = (next_sort(), next_sort(), next_sort());
+        let none = wgpu::BufferUsages::empty();
+        let keys = buffers::storage(ctx, "multigrid keys", &vec![0u32; n as usize], none)?;
+        let cell_start = buffers::storage(
+            ctx,
+            "multigrid cell_start",
+            &vec![0u32; first_cells as usize],
+            none,
+        )?;
+        let cursor = buffers::storage(
+            ctx,
+            "multigrid cursor",
+            &vec![0u32; first_cells as usize],
+            none,
+        )?;
+        let order = buffers::storage(ctx, "multigrid order", &vec![0u32; n as usize], none)?;
+        let grid_uniform = buffers::uniform(ctx, "multigrid grid", &grid_params);
+        let sort_bind = bind_group(
+            ctx,
+            "multigrid cells",
+            &sort_layout,
+            &[
+                &grid_uniform,
+                &state.position,
+                &keys,
+                &cell_start,
+                &cursor,
+                &order,
+                &state.neighbours,
+            ],
+        );
+        let scan = PrefixScan::new(ctx, &cell_start, first_cells)?;
+
+        // The levels: stencils, then inverse diagonals, in `ops`; b, x, t in `work`.
+        let all_dims = level_dims(dims);
+        let total_cells: u32 = all_dims.iter().map(|d| (d[0] * d[1]) as u32).sum();
+        let mut levels = Vec::with_capacity(all_dims.len());
+        let (mut stencil_at, mut diag_at, mut cells_at) =
+            (0u32, total_cells * STENCIL as u32, 0u32);
+        for d in &all_dims {
+            let cells = (d[0] * d[1]) as u32;
+            levels.push(LevelLayout {
+                dims: [d[0] as u32, d[1] as u32],
+                stencil: stencil_at,
+                diag: diag_at,
+                cells_at,
+            });
+            stencil_at += cells * STENCIL as u32;
+            diag_at += cells;
+            cells_at += cells;
+        }
+        let coarsest = *levels.last().expect("level 1");
+        let dense_n = coarsest.cells();
+        let ops_len = (total_cells * (STENCIL as u32 + 1)) as usize;
+        let work_len = (3 * total_cells + dense_n * dense_n + dense_n + 1) as usize;
+        let ops = buffers::zeroed(ctx, "multigrid ops", 4 * ops_len as u64)?;
+        let work = buffers::zeroed(ctx, "multigrid work", 4 * work_len as u64)?;
+
+        let layout = bind_group_layout(
+            ctx,
+            "multigrid",
+            &[
+                Uniform, Read, Read, ReadWrite, Read, Read, Read, Read, ReadWrite, ReadWrite,
+            ],
+        );
+        let names = [
+            "galerkin_particles",
+            "galerkin",
+            "smooth_particles",
+            "residual_particles",
+            "restrict_particles",
+            "correct_particles",
+            "post_smooth_particles",
+            "smooth_level",
+            "residual_level",
+            "restrict_level",
+            "correct_level",
+            "post_smooth_level",
+            "factor",
+            "coarsest_solve",
+        ];
+        // The kernel family does not enter the cycle.
+        let mut made = pipelines_with(
+            ctx,
+            "multigrid",
+            &[ROWS, include_str!("../../../shaders/multigrid.wgsl")].concat(),
+            &layout,
+            &names,
+            KernelKind::QuinticSpline,
+            &[
+                ("OMEGA", OMEGA),
+                ("OVER_CORRECTION", OVER_CORRECTION),
+                ("LEFT_OUT", LEFT_OUT),
+                ("SINGULAR_ROW_SUM", SINGULAR_ROW_SUM),
+                ("PINNED_PIVOT", PINNED_PIVOT),
+            ],
+        )
+        .into_iter();
+        let mut next = || made.next().expect("one pipeline per entry point");
+        let p = Pipelines {
+            galerkin_particles: next(),
+            galerkin: next(),
+            smooth_particles: next(),
+            residual_particles: next(),
+            restrict_particles: next(),
+            correct_particles: next(),
+            post_smooth_particles: next(),
+            smooth_level: next(),
+            residual_level: next(),
+            restrict_level: next(),
+            correct_level: next(),
+            post_smooth_level: next(),
+            factor: next(),
+            coarsest_solve: next(),
+        };
+        let base = MgParams {
+            n,
+            periodic_x: scene.domain.periodic[0] as u32,
+            periodic_y: scene.domain.periodic[1] as u32,
+            total: total_cells,
+            dense: 3 * total_cells,
+            dense_n,
+            ..MgParams::default()
+        };
+        let pairs = (0..=levels.len()).map(|k| {
+            let fine = k.checked_sub(1).map(|f| levels[f]);
+            let coarse = levels.get(k).copied();
+            let mut m = base;
+            if let Some(f) = fine {
+                (m.fine_x, m.fine_y) = (f.dims[0], f.dims[1]);
+                (m.fine_stencil, m.fine_diag, m.fine_cells) = (f.stencil, f.diag, f.cells_at);
+            }
+            if let Some(c) = coarse {
+                (m.coarse_x, m.coarse_y) = (c.dims[0], c.dims[1]);
+                (m.coarse_stencil, m.coarse_diag, m.coarse_cells) = (c.stencil, c.diag, c.cells_at);
+            }
+            m
+        });
+        let binds = pairs
+            .map(|m| {
+                let params = buffers::uniform(ctx, "multigrid params", &m);
+                bind_group(
+                    ctx,
+                    "multigrid",
+                    &layout,
+                    &[
+                        &params,
+                        &state.coeff,
+                        &state.neighbours,
+                        pcg.vectors(),
+                        &keys,
+                        &cell_start,
+                        &cursor,
+                        &order,
+                        &ops,
+                        &work,
+                    ],
+                )
+            })
+            .collect();
+        Ok(Multigrid {
+            n,
+            cell_keys,
+            scatter,
+            sort_cells,
+            sort_bind,
+            scan,
+            p,
+            binds,
+            levels,
+            keys,
+            cell_start,
+            cursor,
+            order,
+            ops,
+            work,
+            ops_len,
+        })
+    }
+
+    /// Records one compute pass of (bind group, pipeline, invocations), in turn.
+    fn run(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        label: &str,
+        steps: &[(usize, &wgpu::ComputePipeline, u32)],
+    ) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(label),
+            timestamp_writes: None,
+        });
+        for &(bind, pipeline, count) in steps {
+            let (x, y) = spread(count);
+            pass.set_bind_group(0, &self.binds[bind], &[]);
+            pass.set_pipeline(pipeline);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+    }
+
+    /// Builds the levels from the assembled system: the cell sort of the particles, the
+    /// Galerkin stencils level after level, the coarsest level's factorisation.
+    pub fn record_levels(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.clear_buffer(&self.cell_start, 0, None);
+        encoder.clear_buffer(&self.cursor, 0, None);
+        let per_particle = self.n.div_ceil(WORKGROUP).max(1);
+        dispatch(
+            encoder,
+            "multigrid cell keys",
+            &self.sort_bind,
+            &[(&self.cell_keys, per_particle)],
+        );
+        self.scan.record(encoder);
+        dispatch(
+            encoder,
+            "multigrid cell sort",
+            &self.sort_bind,
+            &[
+                (&self.scatter, per_particle),
+                (
+                    &self.sort_cells,
+                    self.levels[0].cells().div_ceil(WORKGROUP).max(1),
+                ),
+            ],
+        );
+        let p = &self.p;
+        let mut steps = vec![(0, &p.galerkin_particles, self.levels[0].cells())];
+        for k in 1..self.levels.len() {
+            steps.push((k, &p.galerkin, self.levels[k].cells()));
+        }
+        steps.push((self.levels.len(), &p.factor, 1));
+        self.run(encoder, "multigrid levels", &steps);
+    }
+
+    /// z = M r on the PCG's vectors: one V-cycle.
+    pub fn record_cycle(&self, encoder: &mut wgpu::CommandEncoder) {
+        let p = &self.p;
+        let (n, top) = (self.n, self.levels.len());
+        let cells = |k: usize| self.levels[k - 1].cells();
+        let mut steps = vec![
+            (0, &p.smooth_particles, n),
+            (0, &p.residual_particles, n),
+            (0, &p.restrict_particles, cells(1)),
+        ];
+        for k in 1..top {
+            steps.push((k, &p.smooth_level, cells(k)));
+            steps.push((k, &p.residual_level, cells(k)));
+            steps.push((k, &p.restrict_level, cells(k + 1)));
+        }
+        steps.push((top, &p.coarsest_solve, 1));
+        for k in (1..top).rev() {
+            steps.push((k, &p.correct_level, cells(k)));
+            steps.push((k, &p.residual_level, cells(k)));
+            steps.push((k, &p.post_smooth_level, cells(k)));
+        }
+        steps.push((0, &p.correct_particles, n));
+        steps.push((0, &p.residual_particles, n));
+        steps.push((0, &p.post_smooth_particles, n));
+        self.run(encoder, "multigrid cycle", &steps);
+    }
+
+    /// Each particle's level-1 cell, as the last build binned it.
+    pub fn read_cells(&self, ctx: &GpuContext) -> Result<Vec<u32>, GpuError> {
+        buffers::read(ctx, &self.keys, self.n as usize)
+    }
+
+    /// The coarse levels as the last build left them, level 1 first.
+    pub fn read_levels(&self, ctx: &GpuContext) -> Result<Vec<DeviceLevel>, GpuError> {
+        let ops: Vec<f32> = buffers::read(ctx, &self.ops, self.ops_len)?;
+        Ok(self
+            .levels
+            .iter()
+            .map(|l| {
+                let cells = l.cells() as usize;
+                let stencil = l.stencil as usize;
+                let diag = l.diag as usize;
+                DeviceLevel {
+                    dims: [l.dims[0] as usize, l.dims[1] as usize],
+                    stencil: ops[stencil..stencil + cells * STENCIL].to_vec(),
+                    inv_diag: ops[diag..diag + cells].to_vec(),
+                }
+            })
+            .collect())
+    }
+
+    /// Cells of the coarsest level.
+    pub fn coarsest_rows(&self) -> usize {
+        self.levels.last().map_or(0, |l| l.cells() as usize)
+    }
+}
