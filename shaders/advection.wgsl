@@ -59,8 +59,8 @@ fn ahead(w: u32, r: vec2<f32>) -> f32 {
 }
 
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x;
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(id, nwg, 64u);
     if i >= params.n_total {
         return;
     }

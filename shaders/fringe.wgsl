@@ -14,8 +14,8 @@ override STREAM_X: f32 = 1.0;
 override STREAM_Y: f32 = 0.0;
 
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x;
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(id, nwg, 64u);
     if i >= params.n_fluid {
         return;
     }

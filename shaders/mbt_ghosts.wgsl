@@ -102,8 +102,8 @@ fn visit(i: u32, write: bool, first: u32) -> u32 {
 }
 
 @compute @workgroup_size(64)
-fn count_ghosts(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn count_ghosts(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, 64u);
     if i > params.n_fluid {
         return;
     }
@@ -116,8 +116,8 @@ fn count_ghosts(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @compute @workgroup_size(64)
-fn fill_ghosts(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn fill_ghosts(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, 64u);
     if i >= params.n_fluid {
         return;
     }

@@ -53,8 +53,8 @@ fn grid_min_image(d: vec2<f32>) -> vec2<f32> {
 }
 
 @compute @workgroup_size(256)
-fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, 256u);
     if i >= gp.n {
         return;
     }
@@ -65,8 +65,8 @@ fn cell_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @compute @workgroup_size(256)
-fn scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn scatter(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, 256u);
     if i >= gp.n {
         return;
     }
@@ -76,8 +76,8 @@ fn scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @compute @workgroup_size(256)
-fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let c = gid.x;
+fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let c = flat_index(gid, nwg, 256u);
     if c >= gp.cells {
         return;
     }
@@ -140,8 +140,8 @@ fn walk(i: u32, write: bool, first: u32) -> u32 {
 }
 
 @compute @workgroup_size(64)
-fn count_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn count_lists(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, 64u);
     if i > gp.n {
         return;
     }
@@ -154,8 +154,8 @@ fn count_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @compute @workgroup_size(64)
-fn fill_lists(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn fill_lists(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, 64u);
     if i >= gp.n {
         return;
     }

@@ -24,8 +24,8 @@ struct ReorderParams {
 @group(0) @binding(10) var<storage, read_write> id_out: array<u32>;
 
 @compute @workgroup_size(256)
-fn flag_fluid(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let s = gid.x;
+fn flag_fluid(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let s = flat_index(gid, nwg, 256u);
     if s >= rp.n_total {
         return;
     }
@@ -35,8 +35,8 @@ fn flag_fluid(@builtin(global_invocation_id) gid: vec3<u32>) {
 // vectors_out holds position then velocity, scalars_out volume then pressure, n_fluid
 // entries each.
 @compute @workgroup_size(256)
-fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let s = gid.x;
+fn gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let s = flat_index(gid, nwg, 256u);
     if s >= rp.n_total {
         return;
     }

@@ -32,8 +32,8 @@ struct ShiftParams {
 @group(0) @binding(11) var<storage, read> max_speed: array<f32>;
 
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x;
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(id, nwg, 64u);
     if i >= params.n_total {
         return;
     }

@@ -1,7 +1,21 @@
-// Shared by every pass: the step's scalars, the kernel (its family picked by the KERNEL
-// override), minimum-image vectors and the ghost velocity rule. CPU twins:
-// src/gpu/buffers.rs (StepParams, GpuWall, GpuGhost), src/sph/kernel.rs,
+// Shared by every pass: the flat index of a dispatch, the step's scalars, the kernel (its
+// family picked by the KERNEL override), minimum-image vectors and the ghost velocity rule.
+// CPU twins: src/gpu/buffers.rs (StepParams, GpuWall, GpuGhost), src/sph/kernel.rs,
 // src/sph/domain.rs, src/sph/boundary.rs.
+
+// A device allows at most max_compute_workgroups_per_dimension (65535 on most) workgroups
+// along one dimension, so gpu::passes::dispatch spreads a larger count over x and y, x
+// running fastest. These give the invocation's and the workgroup's place in that flat
+// order; `width` is the entry point's workgroup size. The grid may hold a few workgroups
+// past the count asked for: an entry point guards the flat index against its length, and
+// a workgroup that writes a per-workgroup result guards its flat group the same way.
+fn flat_index(gid: vec3<u32>, nwg: vec3<u32>, width: u32) -> u32 {
+    return gid.x + gid.y * nwg.x * width;
+}
+
+fn flat_group(wid: vec3<u32>, nwg: vec3<u32>) -> u32 {
+    return wid.x + wid.y * nwg.x;
+}
 
 struct StepParams {
     n_fluid: u32,

@@ -30,15 +30,18 @@ fn combine_tile(lid: u32) {
 }
 
 @compute @workgroup_size(256)
-fn reduce_partial(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+fn reduce_partial(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, 256u);
     var m = vec4<f32>(0.0);
-    if gid.x < rp.n {
-        m = term(gid.x);
+    if i < rp.n {
+        m = term(i);
     }
     tile[lid.x] = m;
     combine_tile(lid.x);
-    if lid.x == 0u {
-        partials[wid.x] = tile[0];
+    // The workgroups of the grid past rp.groups have no partial.
+    let group = flat_group(wid, nwg);
+    if lid.x == 0u && group < rp.groups {
+        partials[group] = tile[0];
     }
 }
 

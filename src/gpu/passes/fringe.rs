@@ -3,7 +3,10 @@
 //! [`crate::cpu::stages::fringe`] and [`crate::cpu::stages::fringe_force`].
 
 use super::motion::Reduction;
-use super::{Binding, bind_group, bind_group_layout, dispatch, groups, pipelines_with};
+use super::{
+    Binding, bind_group, bind_group_layout, dispatch, groups, pipelines_with,
+    workgroups_per_dimension,
+};
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::{GpuState, Scales};
 use crate::sph::fringe::Fringe;
@@ -13,6 +16,7 @@ pub struct FringePass {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     n_fluid: u32,
+    per_dimension: u32,
 }
 
 impl FringePass {
@@ -53,6 +57,7 @@ impl FringePass {
             pipeline,
             bind,
             n_fluid: state.n_fluid,
+            per_dimension: workgroups_per_dimension(ctx),
         }
     }
 
@@ -61,6 +66,7 @@ impl FringePass {
             encoder,
             "fringe",
             &self.bind,
+            self.per_dimension,
             &[(&self.pipeline, groups(self.n_fluid))],
         );
     }

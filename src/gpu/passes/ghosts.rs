@@ -2,7 +2,10 @@
 //! `single-tangent` treatment, the single-tangent ones), compacted by a prefix scan of the
 //! counts. CPU twin: [`crate::cpu::ghosts::ghosts`].
 
-use super::{Binding, PrefixScan, bind_group, bind_group_layout, dispatch, groups, pipelines_with};
+use super::{
+    Binding, PrefixScan, bind_group, bind_group_layout, dispatch, groups, pipelines_with,
+    workgroups_per_dimension,
+};
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::GpuState;
@@ -15,6 +18,7 @@ pub struct MbtGhosts {
     bind: wgpu::BindGroup,
     scan: PrefixScan,
     n_fluid: u32,
+    per_dimension: u32,
     pub overflow: wgpu::Buffer,
 }
 
@@ -70,6 +74,7 @@ impl MbtGhosts {
             bind,
             scan,
             n_fluid: state.n_fluid,
+            per_dimension: workgroups_per_dimension(ctx),
             overflow,
         })
     }
@@ -80,6 +85,7 @@ impl MbtGhosts {
             encoder,
             "count_ghosts",
             &self.bind,
+            self.per_dimension,
             &[(&self.count, groups(self.n_fluid + 1))],
         );
         self.scan.record(encoder);
@@ -87,6 +93,7 @@ impl MbtGhosts {
             encoder,
             "fill_ghosts",
             &self.bind,
+            self.per_dimension,
             &[(&self.fill, groups(self.n_fluid))],
         );
     }

@@ -170,11 +170,45 @@ fn kernel_id(kernel: KernelKind) -> f64 {
     }
 }
 
-/// Records one compute pass that binds `bind` and runs each (pipeline, workgroups) in turn.
+/// The most workgroups one dispatch may have along a dimension on `ctx`'s device
+/// (`max_compute_workgroups_per_dimension`, 65535 on most devices). A pass reads it when it
+/// is made and spreads larger counts over two dimensions ([`dispatch`]).
+///
+/// The test hook: a pass made while `ctx.limits.max_compute_workgroups_per_dimension` is
+/// lowered below the device's own limit spreads its dispatches at that lower count, so that
+/// a small scene takes the path of a large one (tests/gpu_dispatch_spans_two_dimensions.rs).
+/// The device itself is not asked for less.
+pub fn workgroups_per_dimension(ctx: &GpuContext) -> u32 {
+    ctx.limits.max_compute_workgroups_per_dimension.max(1)
+}
+
+/// The grid of at least `count` workgroups with at most `per_dimension` along x:
+/// x = min(count, per_dimension), y = ceil(count / x). It holds fewer than x workgroups past
+/// `count`, which the shaders guard against (`flat_index` in shaders/shared/common.wgsl);
+/// y stays within `per_dimension` up to `per_dimension`^2 workgroups (4.29e9 at 65535).
+pub(crate) fn workgroup_grid(count: u32, per_dimension: u32) -> [u32; 2] {
+    let x = count.min(per_dimension.max(1)).max(1);
+    [x, count.div_ceil(x).max(1)]
+}
+
+/// Records `count` workgroups of the pipeline set on `pass`, spread over x and y past
+/// `per_dimension`.
+pub(crate) fn dispatch_workgroups(
+    pass: &mut wgpu::ComputePass<'_>,
+    count: u32,
+    per_dimension: u32,
+) {
+    let [x, y] = workgroup_grid(count, per_dimension);
+    pass.dispatch_workgroups(x, y, 1);
+}
+
+/// Records one compute pass that binds `bind` and runs each (pipeline, workgroups) in turn,
+/// each count spread over x and y past `per_dimension` ([`workgroups_per_dimension`]).
 pub(crate) fn dispatch(
     encoder: &mut wgpu::CommandEncoder,
     label: &str,
     bind: &wgpu::BindGroup,
+    per_dimension: u32,
     steps: &[(&wgpu::ComputePipeline, u32)],
 ) {
     let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -184,11 +218,32 @@ pub(crate) fn dispatch(
     pass.set_bind_group(0, bind, &[]);
     for (pipeline, workgroups) in steps {
         pass.set_pipeline(pipeline);
-        pass.dispatch_workgroups(*workgroups, 1, 1);
+        dispatch_workgroups(&mut pass, *workgroups, per_dimension);
     }
 }
 
 /// Workgroups of 64 to cover `n` invocations.
 pub(crate) fn groups(n: u32) -> u32 {
     n.div_ceil(64).max(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::workgroup_grid;
+
+    #[test]
+    fn a_grid_within_the_limit_is_one_row() {
+        assert_eq!(workgroup_grid(1, 65535), [1, 1]);
+        assert_eq!(workgroup_grid(65535, 65535), [65535, 1]);
+        assert_eq!(workgroup_grid(0, 65535), [1, 1]);
+    }
+
+    #[test]
+    fn a_grid_past_the_limit_covers_the_count_with_less_than_a_row_to_spare() {
+        for (count, limit) in [(65536, 65535), (781_250, 65535), (10, 3), (9, 3), (7, 1)] {
+            let [x, y] = workgroup_grid(count, limit);
+            assert!(x <= limit && y > 1, "{count} over {limit}: {x} x {y}");
+            assert!(x * y >= count && x * y - count < x, "{count}: {x} x {y}");
+        }
+    }
 }

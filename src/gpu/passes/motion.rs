@@ -4,7 +4,10 @@
 //! [`crate::cpu::stages::shifting`], [`crate::cpu::stages::advection`], the maximum in
 //! [`crate::cpu::CpuSolver::next_dt`] and [`crate::Particles::mean_velocity`].
 
-use super::{Binding, bind_group, bind_group_layout, dispatch, groups, pipelines, pipelines_with};
+use super::{
+    Binding, bind_group, bind_group_layout, dispatch, groups, pipelines, pipelines_with,
+    workgroups_per_dimension,
+};
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::GpuState;
@@ -28,6 +31,7 @@ pub(super) struct Reduction {
     last: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     groups: u32,
+    per_dimension: u32,
     pub(super) result: wgpu::Buffer,
 }
 
@@ -84,6 +88,7 @@ impl Reduction {
             last,
             bind,
             groups,
+            per_dimension: workgroups_per_dimension(ctx),
             result,
         })
     }
@@ -93,6 +98,7 @@ impl Reduction {
             encoder,
             self.label,
             &self.bind,
+            self.per_dimension,
             &[(&self.partial, self.groups), (&self.last, 1)],
         );
     }
@@ -168,6 +174,7 @@ pub struct ShiftParams {
 pub struct Shifting {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
+    per_dimension: u32,
 }
 
 impl Shifting {
@@ -227,7 +234,11 @@ impl Shifting {
                 max_speed,
             ],
         );
-        Shifting { pipeline, bind }
+        Shifting {
+            pipeline,
+            bind,
+            per_dimension: workgroups_per_dimension(ctx),
+        }
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, s: &GpuState) {
@@ -235,6 +246,7 @@ impl Shifting {
             encoder,
             "shifting",
             &self.bind,
+            self.per_dimension,
             &[(&self.pipeline, groups(s.n_total))],
         );
     }
@@ -245,6 +257,7 @@ impl Shifting {
 pub struct Advection {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
+    per_dimension: u32,
 }
 
 impl Advection {
@@ -282,7 +295,11 @@ impl Advection {
                 &s.crossings,
             ],
         );
-        Advection { pipeline, bind }
+        Advection {
+            pipeline,
+            bind,
+            per_dimension: workgroups_per_dimension(ctx),
+        }
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder, s: &GpuState) {
@@ -290,6 +307,7 @@ impl Advection {
             encoder,
             "advection",
             &self.bind,
+            self.per_dimension,
             &[(&self.pipeline, groups(s.n_total))],
         );
         let bytes = s.n_total as u64 * 8;

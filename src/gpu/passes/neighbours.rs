@@ -2,7 +2,10 @@
 //! lists on the device. CPU twins: [`crate::cpu::neighbours::CellGrid`] and
 //! [`crate::cpu::neighbours::NeighbourLists`].
 
-use super::{Binding, bind_group, bind_group_layout, dispatch, pipelines};
+use super::{
+    Binding, bind_group, bind_group_layout, dispatch, dispatch_workgroups, pipelines,
+    workgroups_per_dimension,
+};
 use crate::cpu::neighbours::CellGrid;
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
@@ -34,13 +37,14 @@ struct ScanParams {
 
 const WORKGROUP: u32 = 256;
 
-/// Multi-level exclusive scan of a u32 buffer (`shaders/scan.wgsl`): levels of 256, so
-/// three levels cover 16M entries.
+/// Multi-level exclusive scan of a u32 buffer (`shaders/scan.wgsl`): levels of 256, as many
+/// as the entries need (three cover 16M, four 4G).
 pub struct PrefixScan {
     scan_blocks: wgpu::ComputePipeline,
     add_offsets: wgpu::ComputePipeline,
     /// Per level: (params, totals buffer, entries at this level, bind group).
     levels: Vec<(wgpu::Buffer, wgpu::Buffer, u32, wgpu::BindGroup)>,
+    per_dimension: u32,
 }
 
 impl PrefixScan {
@@ -88,6 +92,7 @@ impl PrefixScan {
             scan_blocks,
             add_offsets,
             levels,
+            per_dimension: workgroups_per_dimension(ctx),
         })
     }
 
@@ -99,13 +104,15 @@ impl PrefixScan {
         for (_, _, len, bind) in &self.levels {
             pass.set_pipeline(&self.scan_blocks);
             pass.set_bind_group(0, bind, &[]);
-            pass.dispatch_workgroups(len.div_ceil(WORKGROUP).max(1), 1, 1);
+            let blocks = len.div_ceil(WORKGROUP).max(1);
+            dispatch_workgroups(&mut pass, blocks, self.per_dimension);
         }
         // Level l's blocks get the scanned totals of level l + 1; the top level is one block.
         for (_, _, len, bind) in self.levels.iter().rev().skip(1) {
             pass.set_pipeline(&self.add_offsets);
             pass.set_bind_group(0, bind, &[]);
-            pass.dispatch_workgroups(len.div_ceil(WORKGROUP).max(1), 1, 1);
+            let blocks = len.div_ceil(WORKGROUP).max(1);
+            dispatch_workgroups(&mut pass, blocks, self.per_dimension);
         }
     }
 }
@@ -122,6 +129,7 @@ pub struct NeighbourSearch {
     bind: wgpu::BindGroup,
     scan: PrefixScan,
     row_scan: PrefixScan,
+    per_dimension: u32,
     /// Entries `state.neighbours` holds, offsets included.
     room: u64,
     pub keys: wgpu::Buffer,
@@ -218,6 +226,7 @@ impl NeighbourSearch {
             bind,
             scan,
             row_scan,
+            per_dimension: workgroups_per_dimension(ctx),
             room: state.neighbours.size() / 4,
             keys,
             cell_start,
@@ -236,6 +245,7 @@ impl NeighbourSearch {
             encoder,
             "cell_keys",
             &self.bind,
+            self.per_dimension,
             &[(&self.cell_keys, per_particle)],
         );
         self.scan.record(encoder);
@@ -243,6 +253,7 @@ impl NeighbourSearch {
             encoder,
             "neighbour lists",
             &self.bind,
+            self.per_dimension,
             &[
                 (&self.scatter, per_particle),
                 (&self.sort_cells, cells.div_ceil(WORKGROUP).max(1)),
@@ -254,6 +265,7 @@ impl NeighbourSearch {
             encoder,
             "neighbour rows",
             &self.bind,
+            self.per_dimension,
             &[(&self.fill_lists, n.div_ceil(64).max(1))],
         );
     }

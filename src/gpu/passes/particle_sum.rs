@@ -3,7 +3,10 @@
 //! [`crate::cpu::stages`]; they share the pipeline plumbing here, and differ in the buffers
 //! they bind.
 
-use super::{Binding, bind_group, bind_group_layout, compute_pipeline, dispatch, groups};
+use super::{
+    Binding, bind_group, bind_group_layout, compute_pipeline, dispatch, groups,
+    workgroups_per_dimension,
+};
 use crate::gpu::context::GpuContext;
 use crate::gpu::state::GpuState;
 use crate::sph::kernel::KernelKind;
@@ -14,6 +17,7 @@ struct ParticlePass {
     label: &'static str,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
+    per_dimension: u32,
 }
 
 impl ParticlePass {
@@ -30,6 +34,7 @@ impl ParticlePass {
             label,
             layout,
             pipeline,
+            per_dimension: workgroups_per_dimension(ctx),
         }
     }
 
@@ -42,6 +47,7 @@ impl ParticlePass {
             encoder,
             self.label,
             bind,
+            self.per_dimension,
             &[(&self.pipeline, groups(invocations))],
         );
     }

@@ -4,6 +4,7 @@
 
 use super::{
     Binding, ROWS, bind_group, bind_group_layout, compute_pipeline, dispatch, groups, pipelines,
+    workgroups_per_dimension,
 };
 use crate::cpu::ppe::PcgReport;
 use crate::gpu::buffers;
@@ -17,6 +18,7 @@ use bytemuck::{Pod, Zeroable};
 pub struct PpeAssemble {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
+    per_dimension: u32,
 }
 
 impl PpeAssemble {
@@ -36,7 +38,11 @@ impl PpeAssemble {
             &layout,
             kernel,
         );
-        PpeAssemble { layout, pipeline }
+        PpeAssemble {
+            layout,
+            pipeline,
+            per_dimension: workgroups_per_dimension(ctx),
+        }
     }
 
     pub fn bind(&self, ctx: &GpuContext, s: &GpuState) -> wgpu::BindGroup {
@@ -63,6 +69,7 @@ impl PpeAssemble {
             encoder,
             "ppe_assemble",
             bind,
+            self.per_dimension,
             &[(&self.pipeline, groups(s.n_total))],
         );
     }
@@ -220,7 +227,8 @@ impl Pcg {
         bind: &wgpu::BindGroup,
         steps: &[(&wgpu::ComputePipeline, u32)],
     ) {
-        dispatch(encoder, "pcg", bind, steps);
+        // shaders/pcg.wgsl reads its index from x alone: its dispatches are never spread.
+        dispatch(encoder, "pcg", bind, u32::MAX, steps);
     }
 
     fn read_scalars(

@@ -2,7 +2,10 @@
 //! memory locality; results do not depend on it beyond f32 summation order. CPU twin:
 //! [`crate::cpu::neighbours::CellGrid::fluid_order`].
 
-use super::{Binding, PrefixScan, bind_group, bind_group_layout, dispatch, pipelines};
+use super::{
+    Binding, PrefixScan, bind_group, bind_group_layout, dispatch, pipelines,
+    workgroups_per_dimension,
+};
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::state::GpuState;
@@ -26,6 +29,7 @@ pub struct Reorder {
     scan: PrefixScan,
     n_fluid: u32,
     n_total: u32,
+    per_dimension: u32,
     vectors_out: wgpu::Buffer,
     scalars_out: wgpu::Buffer,
     id_out: wgpu::Buffer,
@@ -101,6 +105,7 @@ impl Reorder {
             scan,
             n_fluid,
             n_total,
+            per_dimension: workgroups_per_dimension(ctx),
             vectors_out,
             scalars_out,
             id_out,
@@ -118,6 +123,7 @@ impl Reorder {
             encoder,
             "reorder flags",
             &self.bind,
+            self.per_dimension,
             &[(&self.flag_fluid, per_slot)],
         );
         self.scan.record(encoder);
@@ -125,6 +131,7 @@ impl Reorder {
             encoder,
             "reorder gather",
             &self.bind,
+            self.per_dimension,
             &[(&self.gather, per_slot)],
         );
         let (v, s) = (8 * self.n_fluid as u64, 4 * self.n_fluid as u64);

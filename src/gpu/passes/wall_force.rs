@@ -1,7 +1,10 @@
 //! `shaders/wall_force.wgsl`: the Lennard-Jones or Monaghan wall repulsion of the rival
 //! treatments, added to v*. CPU twin: [`crate::cpu::stages::wall_force`].
 
-use super::{Binding, bind_group, bind_group_layout, dispatch, groups, pipelines_with};
+use super::{
+    Binding, bind_group, bind_group_layout, dispatch, groups, pipelines_with,
+    workgroups_per_dimension,
+};
 use crate::gpu::context::GpuContext;
 use crate::gpu::state::{GpuState, Scales};
 use crate::sph::kernel::KernelKind;
@@ -11,6 +14,7 @@ pub struct WallForcePass {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     n_fluid: u32,
+    per_dimension: u32,
 }
 
 impl WallForcePass {
@@ -70,6 +74,7 @@ impl WallForcePass {
             pipeline,
             bind,
             n_fluid: state.n_fluid,
+            per_dimension: workgroups_per_dimension(ctx),
         }
     }
 
@@ -78,6 +83,7 @@ impl WallForcePass {
             encoder,
             "wall_force",
             &self.bind,
+            self.per_dimension,
             &[(&self.pipeline, groups(self.n_fluid))],
         );
     }
