@@ -66,7 +66,7 @@ fn xv(at: u32, c: u32) -> u32 { return mp.total + at + c; }
 fn tv(at: u32, c: u32) -> u32 { return 2u * mp.total + at + c; }
 
 fn flat(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {
-    return gid.x + gid.y * nwg.x * WG;
+    return flat_index(gid, nwg, WG);
 }
 
 fn offset_of(slot: u32) -> vec2<i32> {

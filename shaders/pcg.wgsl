@@ -75,7 +75,8 @@ fn tree(lid: u32) {
 
 fn write_partials(lid: u32, group: u32) {
     tree(lid);
-    if lid == 0u {
+    // The grid may hold a few workgroups past the count (spread over y): they write nothing.
+    if lid == 0u && group < pp.groups {
         partials[group] = sa[0];
         partials[pp.groups + group] = sb[0];
         partials[2u * pp.groups + group] = sc[0];
@@ -99,13 +100,13 @@ fn sum_partials(lid: u32) {
 }
 
 @compute @workgroup_size(256)
-fn sums(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
-    let i = gid.x;
+fn sums(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     let inside = i < pp.n;
     sa[lid.x] = select(0.0, rhs[i], inside);
     sb[lid.x] = select(0.0, vectors[xv(i)], inside);
     sc[lid.x] = 0.0;
-    write_partials(lid.x, wid.x);
+    write_partials(lid.x, flat_group(wid, nwg));
 }
 
 @compute @workgroup_size(256)
@@ -119,8 +120,8 @@ fn reduce_means(@builtin(local_invocation_id) lid: vec3<u32>) {
 
 // The constants span the null space: remove the mean of b and of x.
 @compute @workgroup_size(256)
-fn remove_means(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn remove_means(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     if i < pp.n {
         rhs[i] -= scalars[MEAN_B];
         vectors[xv(i)] -= scalars[MEAN_X];
@@ -129,8 +130,8 @@ fn remove_means(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // r = b - A x, z = r / diag, d = z; partials of r.z, r.r, b.b.
 @compute @workgroup_size(256)
-fn start(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
-    let i = gid.x;
+fn start(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     var rz = 0.0;
     var rr = 0.0;
     var bb = 0.0;
@@ -147,7 +148,7 @@ fn start(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocatio
     sa[lid.x] = rz;
     sb[lid.x] = rr;
     sc[lid.x] = bb;
-    write_partials(lid.x, wid.x);
+    write_partials(lid.x, flat_group(wid, nwg));
 }
 
 @compute @workgroup_size(256)
@@ -162,8 +163,8 @@ fn reduce_start(@builtin(local_invocation_id) lid: vec3<u32>) {
 
 // q = A d; partials of d.q.
 @compute @workgroup_size(256)
-fn matvec(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
-    let i = gid.x;
+fn matvec(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     var dq = 0.0;
     if i < pp.n {
         let q = row_times(i, dv(0u));
@@ -173,7 +174,7 @@ fn matvec(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocati
     sa[lid.x] = dq;
     sb[lid.x] = 0.0;
     sc[lid.x] = 0.0;
-    write_partials(lid.x, wid.x);
+    write_partials(lid.x, flat_group(wid, nwg));
 }
 
 @compute @workgroup_size(256)
@@ -187,8 +188,8 @@ fn reduce_alpha(@builtin(local_invocation_id) lid: vec3<u32>) {
 
 // x += alpha d, r -= alpha q, z = r / diag; partials of r.z and r.r.
 @compute @workgroup_size(256)
-fn update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
-    let i = gid.x;
+fn update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     var rz = 0.0;
     var rr = 0.0;
     if i < pp.n {
@@ -204,7 +205,7 @@ fn update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocati
     sa[lid.x] = rz;
     sb[lid.x] = rr;
     sc[lid.x] = 0.0;
-    write_partials(lid.x, wid.x);
+    write_partials(lid.x, flat_group(wid, nwg));
 }
 
 @compute @workgroup_size(256)
@@ -220,8 +221,8 @@ fn reduce_beta(@builtin(local_invocation_id) lid: vec3<u32>) {
 
 // d = z + beta d.
 @compute @workgroup_size(256)
-fn direction(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn direction(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     if i < pp.n {
         vectors[dv(i)] = vectors[zv(i)] + scalars[BETA] * vectors[dv(i)];
     }
@@ -231,8 +232,8 @@ fn direction(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // r = b - A x.
 @compute @workgroup_size(256)
-fn start_residual(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn start_residual(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     if i < pp.n {
         vectors[rv(i)] = rhs[i] - row_times(i, xv(0u));
     }
@@ -240,8 +241,8 @@ fn start_residual(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // d = z; partials of r.z, r.r, b.b.
 @compute @workgroup_size(256)
-fn start_direction(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
-    let i = gid.x;
+fn start_direction(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     var rz = 0.0;
     var rr = 0.0;
     var bb = 0.0;
@@ -256,13 +257,13 @@ fn start_direction(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local
     sa[lid.x] = rz;
     sb[lid.x] = rr;
     sc[lid.x] = bb;
-    write_partials(lid.x, wid.x);
+    write_partials(lid.x, flat_group(wid, nwg));
 }
 
 // x += alpha d, r -= alpha q.
 @compute @workgroup_size(256)
-fn update_residual(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+fn update_residual(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     if i < pp.n {
         let alpha = scalars[ALPHA];
         vectors[xv(i)] += alpha * vectors[dv(i)];
@@ -272,8 +273,8 @@ fn update_residual(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // Partials of r.z and r.r.
 @compute @workgroup_size(256)
-fn rz_partials(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
-    let i = gid.x;
+fn rz_partials(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = flat_index(gid, nwg, WG);
     var rz = 0.0;
     var rr = 0.0;
     if i < pp.n {
@@ -284,5 +285,5 @@ fn rz_partials(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_inv
     sa[lid.x] = rz;
     sb[lid.x] = rr;
     sc[lid.x] = 0.0;
-    write_partials(lid.x, wid.x);
+    write_partials(lid.x, flat_group(wid, nwg));
 }

@@ -2,7 +2,8 @@
 //! x and y, and every shader reads its flat index back from the two: a GPU run whose
 //! passes spread every dispatch past 3 workgroups gives the unspread run's state bit for
 //! bit, in the cavity (MBT ghosts, shifting, reordering every step), in the driven cylinder
-//! flow (the fringe, its force, the mean velocity) and under a rival wall force.
+//! flow (the fringe, its force, the mean velocity), under a rival wall force, and with the
+//! multigrid preconditioner (its cell sort, levels and cycle).
 
 mod common;
 
@@ -70,6 +71,13 @@ fn spread_dispatches_give_the_unspread_run_bit_for_bit() {
         &common::cavity(&[
             "resolution.particles=31",
             "sph.wall_treatment=\"lennard-jones\"",
+        ]),
+        3,
+    );
+    spread_equals_unspread(
+        &common::cavity(&[
+            "resolution.particles=31",
+            "solver.preconditioner=\"multigrid\"",
         ]),
         3,
     );

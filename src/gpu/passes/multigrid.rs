@@ -3,7 +3,7 @@
 //! its next direction. CPU twin: [`crate::cpu::multigrid`], whose constants it takes.
 
 use super::{Binding, GridParams, PrefixScan, ROWS, bind_group, bind_group_layout, pipelines};
-use super::{PcgBuffers, dispatch, pipelines_with};
+use super::{PcgBuffers, dispatch, dispatch_workgroups, pipelines_with, workgroups_per_dimension};
 use crate::cpu::multigrid::{
     AggregateGrid, LEFT_OUT, OMEGA, OVER_CORRECTION, PINNED_PIVOT, SINGULAR_ROW_SUM, STENCIL,
     level_dims,
@@ -38,13 +38,6 @@ struct MgParams {
 }
 
 const WORKGROUP: u32 = 256;
-
-/// Workgroups of 256 for `count` invocations, spread over y past the per-dimension limit.
-fn spread(count: u32) -> (u32, u32) {
-    let groups = count.div_ceil(WORKGROUP).max(1);
-    let x = groups.min(65535);
-    (x, groups.div_ceil(x))
-}
 
 /// One coarse level's place in the device buffers.
 #[derive(Clone, Copy, Debug)]
@@ -91,6 +84,7 @@ struct Pipelines {
 /// diagonals in `ops`, the levels' vectors and the coarsest factor in `work`.
 pub struct Multigrid {
     n: u32,
+    per_dimension: u32,
     cell_keys: wgpu::ComputePipeline,
     scatter: wgpu::ComputePipeline,
     sort_cells: wgpu::ComputePipeline,
@@ -322,6 +316,7 @@ impl Multigrid {
             .collect();
         Ok(Multigrid {
             n,
+            per_dimension: workgroups_per_dimension(ctx),
             cell_keys,
             scatter,
             sort_cells,
@@ -352,10 +347,13 @@ impl Multigrid {
             timestamp_writes: None,
         });
         for &(bind, pipeline, count) in steps {
-            let (x, y) = spread(count);
             pass.set_bind_group(0, &self.binds[bind], &[]);
             pass.set_pipeline(pipeline);
-            pass.dispatch_workgroups(x, y, 1);
+            dispatch_workgroups(
+                &mut pass,
+                count.div_ceil(WORKGROUP).max(1),
+                self.per_dimension,
+            );
         }
     }
 
@@ -369,6 +367,7 @@ impl Multigrid {
             encoder,
             "multigrid cell keys",
             &self.sort_bind,
+            self.per_dimension,
             &[(&self.cell_keys, per_particle)],
         );
         self.scan.record(encoder);
@@ -376,6 +375,7 @@ impl Multigrid {
             encoder,
             "multigrid cell sort",
             &self.sort_bind,
+            self.per_dimension,
             &[
                 (&self.scatter, per_particle),
                 (

@@ -136,6 +136,7 @@ pub struct Pcg {
     start_direction: wgpu::ComputePipeline,
     update_residual: wgpu::ComputePipeline,
     rz_partials: wgpu::ComputePipeline,
+    per_dimension: u32,
 }
 
 impl Pcg {
@@ -190,6 +191,7 @@ impl Pcg {
             start_direction: next(),
             update_residual: next(),
             rz_partials: next(),
+            per_dimension: workgroups_per_dimension(ctx),
             layout,
         }
     }
@@ -247,8 +249,7 @@ impl Pcg {
         bind: &wgpu::BindGroup,
         steps: &[(&wgpu::ComputePipeline, u32)],
     ) {
-        // shaders/pcg.wgsl reads its index from x alone: its dispatches are never spread.
-        dispatch(encoder, "pcg", bind, u32::MAX, steps);
+        dispatch(encoder, "pcg", bind, self.per_dimension, steps);
     }
 
     fn read_scalars(
