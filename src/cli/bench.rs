@@ -19,8 +19,8 @@ pub struct BenchArgs {
     /// `cpu`, `gpu` or both (`cpu,gpu`).
     #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
     pub backends: Vec<String>,
-    /// The pressure solve's preconditioners, each timed on every backend that runs it:
-    /// `jacobi`, `two-level` (CPU only), `multigrid` (CPU only), comma-separated.
+    /// The pressure solve's preconditioners, each tried on every backend (one that a backend
+    /// does not run is a failed row): `jacobi`, `two-level`, `multigrid`, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "jacobi", value_parser = parse_preconditioner)]
     pub preconditioners: Vec<Preconditioner>,
     /// Untimed steps first, then timed ones.
@@ -50,17 +50,11 @@ pub fn main(args: BenchArgs) -> Result<()> {
             other => bail!("--backends: expected cpu or gpu, found {other}"),
         };
         for &pc in &args.preconditioners {
-            if gpu.is_some() && pc != Preconditioner::Jacobi {
-                eprintln!(
-                    "bench: the GPU runs the jacobi preconditioner only; no {} row",
-                    pc.name()
-                );
-                continue;
-            }
             for &n in &args.particles {
                 eprintln!("bench: {backend}, {}, about {n} particles ...", pc.name());
-                // A row that fails (an N beyond the device's buffer limits) is
-                // reported and the others are still measured and written.
+                // A row that fails (an N beyond the device's buffer limits, a
+                // preconditioner the backend does not run) is reported at the end, and
+                // the others are still measured and written.
                 match tangent::bench::bench_one(&args.case, n, gpu, pc, args.warmup, args.steps) {
                     Ok(row) => rows.push(row),
                     Err(e) => failed.push(format!(
