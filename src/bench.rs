@@ -1,11 +1,14 @@
 //! `tangent bench`: throughput of the cavity step at several particle counts on the chosen
 //! backends and preconditioners: median wall time per step, particle-steps per second and
-//! PCG iterations per step, printed as a table and written to bench.json.
+//! PCG iterations per step, printed as a table and written to bench.json; and how each
+//! (backend, preconditioner) series grows with the particle count, as the exponents of
+//! fitted power laws (fit.json) and a log-log plot (bench.png).
 
 use crate::cpu::CpuSolver;
 use crate::gpu::AdapterChoice;
 use crate::gpu::solver::GpuSolver;
 use crate::output::host::HostSummary;
+use crate::output::plot::ScalingSeries;
 use crate::run::Backend;
 use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
@@ -119,5 +122,156 @@ pub fn print_table(rows: &[BenchRow]) {
                 .collect();
             println!("    GPU time per stage: {}", shares.join(", "));
         }
+    }
+}
+
+/// The exponent b of the power law y = a x^b closest to `points` (x, y) by least squares on
+/// log y against log x; `None` where fewer than two distinct x are given or a value is not
+/// positive (its logarithm does not exist).
+pub fn power_law_exponent(points: &[(f64, f64)]) -> Option<f64> {
+    if points.len() < 2 || points.iter().any(|&(x, y)| !(x > 0.0 && y > 0.0)) {
+        return None;
+    }
+    let logs: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x.ln(), y.ln())).collect();
+    let n = logs.len() as f64;
+    let mean_x = logs.iter().map(|p| p.0).sum::<f64>() / n;
+    let mean_y = logs.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = logs.iter().map(|p| (p.0 - mean_x).powi(2)).sum();
+    let sxy: f64 = logs.iter().map(|p| (p.0 - mean_x) * (p.1 - mean_y)).sum();
+    // Equal x (the same count asked for twice) leave the slope undetermined.
+    if sxx <= 1e-12 * n {
+        return None;
+    }
+    Some(sxy / sxx)
+}
+
+/// How one (backend, preconditioner) series grows with the particle count N: a row of
+/// fit.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeriesFit {
+    pub backend: String,
+    pub preconditioner: Preconditioner,
+    /// b in median step time ~ N^b; null where [`power_law_exponent`] has none.
+    pub time_exponent: Option<f64>,
+    /// b in PCG iterations per step ~ N^b; null where [`power_law_exponent`] has none.
+    pub iterations_exponent: Option<f64>,
+    /// The rows fitted.
+    pub points: usize,
+}
+
+/// The rows of each (backend, preconditioner), in the order the series first appear.
+fn series(rows: &[BenchRow]) -> Vec<Vec<&BenchRow>> {
+    let mut groups: Vec<Vec<&BenchRow>> = Vec::new();
+    for r in rows {
+        match groups
+            .iter_mut()
+            .find(|g| g[0].backend == r.backend && g[0].preconditioner == r.preconditioner)
+        {
+            Some(g) => g.push(r),
+            None => groups.push(vec![r]),
+        }
+    }
+    groups
+}
+
+fn fit_of(group: &[&BenchRow]) -> SeriesFit {
+    let against_n = |y: fn(&BenchRow) -> f64| {
+        let points: Vec<(f64, f64)> = group.iter().map(|r| (r.particles as f64, y(r))).collect();
+        power_law_exponent(&points)
+    };
+    SeriesFit {
+        backend: group[0].backend.clone(),
+        preconditioner: group[0].preconditioner,
+        time_exponent: against_n(|r| r.median_step_ms),
+        iterations_exponent: against_n(|r| r.pcg_iterations_per_step),
+        points: group.len(),
+    }
+}
+
+/// The fit of every series with two rows or more.
+pub fn fit(rows: &[BenchRow]) -> Vec<SeriesFit> {
+    series(rows)
+        .iter()
+        .filter(|g| g.len() >= 2)
+        .map(|g| fit_of(g))
+        .collect()
+}
+
+/// Every series as bench.png draws it, with its exponents where it has them.
+pub fn plot_series(rows: &[BenchRow]) -> Vec<ScalingSeries> {
+    series(rows)
+        .iter()
+        .map(|g| {
+            let f = fit_of(g);
+            ScalingSeries {
+                name: format!("{} {}", f.backend, f.preconditioner.name()),
+                points: g
+                    .iter()
+                    .map(|r| {
+                        (
+                            r.particles as f64,
+                            r.median_step_ms,
+                            r.pcg_iterations_per_step,
+                        )
+                    })
+                    .collect(),
+                time_exponent: f.time_exponent,
+                iterations_exponent: f.iterations_exponent,
+            }
+        })
+        .collect()
+}
+
+/// `N^b` with two decimals, or `-` where there is no exponent.
+pub fn exponent_text(b: Option<f64>) -> String {
+    b.map_or("-".into(), |b| format!("N^{b:.2}"))
+}
+
+pub fn print_fit(fits: &[SeriesFit]) {
+    if fits.is_empty() {
+        println!("no series has two particle counts; no exponents fitted");
+        return;
+    }
+    println!("fitted power laws in the particle count N (least squares on the log-log points):");
+    println!(
+        "{:<48} {:<14} {:>7} {:>12} {:>12}",
+        "backend", "preconditioner", "points", "step time", "PCG/step"
+    );
+    for f in fits {
+        println!(
+            "{:<48} {:<14} {:>7} {:>12} {:>12}",
+            f.backend,
+            f.preconditioner.name(),
+            f.points,
+            exponent_text(f.time_exponent),
+            exponent_text(f.iterations_exponent)
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_exact_power_law_gives_its_exponent() {
+        let points: Vec<(f64, f64)> = [400.0, 900.0, 1e4, 1e5]
+            .iter()
+            .map(|&x: &f64| (x, 3.5 * x.powf(1.37)))
+            .collect();
+        let b = power_law_exponent(&points).unwrap();
+        assert!((b - 1.37).abs() < 1e-12, "{b}");
+        let flat: Vec<(f64, f64)> = points.iter().map(|p| (p.0, 9.0)).collect();
+        assert!(power_law_exponent(&flat).unwrap().abs() < 1e-12);
+        // Off a power law, the least-squares slope: log10 points (0, 0), (1, 1), (2, 3).
+        let b = power_law_exponent(&[(1.0, 1.0), (10.0, 10.0), (100.0, 1000.0)]).unwrap();
+        assert!((b - 1.5).abs() < 1e-12, "{b}");
+    }
+
+    #[test]
+    fn no_exponent_without_two_distinct_positive_points() {
+        assert_eq!(power_law_exponent(&[(1e4, 2.0)]), None);
+        assert_eq!(power_law_exponent(&[(1e4, 2.0), (1e4, 3.0)]), None);
+        assert_eq!(power_law_exponent(&[(1e4, 2.0), (1e5, 0.0)]), None);
     }
 }

@@ -1,8 +1,9 @@
 //! `tangent bench`: the cavity step timed at several particle counts on each backend and
-//! preconditioner; writes bench.json.
+//! preconditioner; writes bench.json, the fitted exponents in N (fit.json) and their
+//! log-log plot (bench.png).
 
 use super::parse_preconditioner;
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::PathBuf;
 use tangent::gpu::AdapterChoice;
@@ -31,7 +32,7 @@ pub struct BenchArgs {
     /// Take the GPU adapter whose name contains this text.
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
-    /// Where bench.json goes.
+    /// Where bench.json, fit.json and bench.png go.
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
 }
@@ -66,9 +67,23 @@ pub fn main(args: BenchArgs) -> Result<()> {
         }
     }
     tangent::bench::print_table(&rows);
+    let fits = tangent::bench::fit(&rows);
+    tangent::bench::print_fit(&fits);
     std::fs::create_dir_all(&args.out)?;
     let path = args.out.join("bench.json");
     tangent::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+    println!("wrote {}", path.display());
+    let path = args.out.join("fit.json");
+    tangent::output::write_atomic(&path, serde_json::to_string_pretty(&fits)?.as_bytes())?;
+    println!("wrote {}", path.display());
+    // Written even with no row, so that no earlier run's plot is left beside this bench.json.
+    let path = args.out.join("bench.png");
+    tangent::output::plot::bench_scaling(
+        &path,
+        &format!("tangent bench: {}", args.case.display()),
+        &tangent::bench::plot_series(&rows),
+    )
+    .with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {}", path.display());
     if !failed.is_empty() {
         bail!(

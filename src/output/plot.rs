@@ -294,6 +294,154 @@ pub fn wake_lengths(
     std::fs::rename(&tmp, path)
 }
 
+/// One line of the bench plot: its name, and per particle count N the median step time
+/// (ms) and the PCG iterations per step, with the exponent fitted to each where there is one.
+pub struct ScalingSeries {
+    pub name: String,
+    /// (N, step ms, PCG iterations per step).
+    pub points: Vec<(f64, f64, f64)>,
+    pub time_exponent: Option<f64>,
+    pub iterations_exponent: Option<f64>,
+}
+
+/// A log axis's span over the positive values, widened so that no point sits on the frame.
+fn log_span(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if hi == 0.0 {
+        return 1.0..10.0;
+    }
+    lo / 1.5..hi * 1.5
+}
+
+/// A log axis's tick: `2e4` from 10 000 up, whole numbers from 1, two decimals below.
+fn axis_number(v: &f64) -> String {
+    if *v >= 1e4 {
+        format!("{v:e}")
+    } else if *v >= 1.0 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.2}")
+    }
+}
+
+/// One series in one panel: its legend entry and its (N, value) points.
+struct PanelLine {
+    label: String,
+    points: Vec<(f64, f64)>,
+}
+
+/// One log-log panel of the bench plot: a line with points per series.
+fn scaling_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    y_desc: &str,
+    lines: &[PanelLine],
+) -> std::io::Result<()> {
+    let x = log_span(lines.iter().flat_map(|l| l.points.iter().map(|p| p.0)));
+    let y = log_span(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
+    // The legend sits in the upper left: the axis rises until the points lie below it (its
+    // share of the plot's height is about 20 px a line out of 480).
+    let legend_share = ((lines.len() as f64 * 20.0 + 20.0) / 480.0).min(0.6);
+    let top = y.start * (y.end / y.start).powf(1.0 / (1.0 - legend_share));
+    let mut chart = ChartBuilder::on(area)
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(65)
+        .caption(caption, ("sans-serif", 20))
+        .build_cartesian_2d(x.log_scale(), (y.start..top).log_scale())
+        .map_err(to_io)?;
+    chart
+        .configure_mesh()
+        .x_desc("particles N")
+        .y_desc(y_desc)
+        .x_label_formatter(&axis_number)
+        .y_label_formatter(&axis_number)
+        // A log axis's default ticks and light lines crowd where the span nears a decade.
+        .x_labels(6)
+        .y_labels(8)
+        .light_line_style(TRANSPARENT)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(to_io)?;
+    let palette = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN];
+    for (k, line) in lines.iter().enumerate() {
+        let c = palette[k % palette.len()];
+        // A log axis has no place for a zero or negative value.
+        let shown: Vec<(f64, f64)> = line
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                shown.iter().copied(),
+                ShapeStyle::from(&c).stroke_width(2),
+            ))
+            .map_err(to_io)?
+            .label(&line.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart
+            .draw_series(shown.iter().map(|p| Circle::new(*p, 4, c.filled())))
+            .map_err(to_io)?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(to_io)?;
+    Ok(())
+}
+
+/// The bench's scaling: median time per step against N on the left, PCG iterations per
+/// step against N on the right, both log-log.
+pub fn bench_scaling(path: &Path, title: &str, series: &[ScalingSeries]) -> std::io::Result<()> {
+    register_font();
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let column = |y: fn(&(f64, f64, f64)) -> f64, b: fn(&ScalingSeries) -> Option<f64>| {
+        series
+            .iter()
+            .map(|s| PanelLine {
+                label: match b(s) {
+                    Some(b) => format!("{}: N^{b:.2}", s.name),
+                    None => s.name.clone(),
+                },
+                points: s.points.iter().map(|p| (p.0, y(p))).collect(),
+            })
+            .collect::<Vec<_>>()
+    };
+    let tmp = path.with_extension("tmp.png");
+    {
+        let root = BitMapBackend::new(&tmp, (1400, 640)).into_drawing_area();
+        root.fill(&WHITE).map_err(to_io)?;
+        let root = root.titled(title, ("sans-serif", 24)).map_err(to_io)?;
+        let (left, right) = root.split_horizontally(700);
+        scaling_panel(
+            &left,
+            "time per step",
+            "median step (ms)",
+            &column(|p| p.1, |s| s.time_exponent),
+        )?;
+        scaling_panel(
+            &right,
+            "PCG iterations per step",
+            "PCG iterations per step",
+            &column(|p| p.2, |s| s.iterations_exponent),
+        )?;
+        root.present().map_err(to_io)?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -305,5 +453,21 @@ mod tests {
             distinct_in_order(rows.into_iter()),
             ["Dennis", "Coutanceau", "Fornberg"]
         );
+    }
+
+    #[test]
+    fn a_log_span_holds_every_positive_value_inside_its_frame() {
+        let span = log_span([0.0, 400.0, -3.0, 9e4, f64::NAN].into_iter());
+        assert!(span.start < 400.0 && span.start > 0.0 && span.end > 9e4);
+        let one = log_span([7.0].into_iter());
+        assert!(one.start < 7.0 && one.end > 7.0);
+        assert_eq!(log_span([0.0].into_iter()), 1.0..10.0);
+    }
+
+    #[test]
+    fn log_axis_ticks_are_short() {
+        assert_eq!(axis_number(&20000.0), "2e4");
+        assert_eq!(axis_number(&300.0), "300");
+        assert_eq!(axis_number(&0.25), "0.25");
     }
 }
