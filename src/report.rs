@@ -1479,7 +1479,68 @@ fn bench(src: &Source) -> Result<String> {
     if let Some(c) = column {
         md.prepend("host", c);
     }
-    Ok(head(&[command], "", &hw) + "\n" + &md.render())
+    Ok(head(&[command], "", &hw) + "\n" + &md.render() + &bench_fit(rows, &path)?)
+}
+
+/// The power laws in N of each (backend, preconditioner) with two rows or more, as
+/// `tangent bench` fits them for fit.json; empty where no series has two.
+fn bench_fit(rows: &[Value], path: &Path) -> Result<String> {
+    struct Series<'a> {
+        backend: &'a str,
+        preconditioner: &'a str,
+        /// (N, step ms, PCG iterations per step).
+        points: Vec<(f64, f64, f64)>,
+    }
+    let mut series: Vec<Series> = Vec::new();
+    for (k, r) in rows.iter().enumerate() {
+        let value = |key: &str| num(r, path, key).with_context(|| format!("row {}", k + 1));
+        let backend = text(r, path, "backend").with_context(|| format!("row {}", k + 1))?;
+        let preconditioner =
+            text(r, path, "preconditioner").with_context(|| format!("row {}", k + 1))?;
+        let point = (
+            value("particles")?,
+            value("median_step_ms")?,
+            value("pcg_iterations_per_step")?,
+        );
+        match series
+            .iter_mut()
+            .find(|s| s.backend == backend && s.preconditioner == preconditioner)
+        {
+            Some(s) => s.points.push(point),
+            None => series.push(Series {
+                backend,
+                preconditioner,
+                points: vec![point],
+            }),
+        }
+    }
+    let mut md = Md::new(&[
+        "backend",
+        "preconditioner",
+        "points",
+        "step time",
+        "PCG iterations per step",
+    ]);
+    for s in series.iter().filter(|s| s.points.len() >= 2) {
+        let against_n = |y: fn(&(f64, f64, f64)) -> f64| {
+            let p: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0, y(p))).collect();
+            crate::bench::exponent_text(crate::bench::power_law_exponent(&p))
+        };
+        md.rows.push(vec![
+            s.backend.to_string(),
+            s.preconditioner.to_string(),
+            s.points.len().to_string(),
+            against_n(|p| p.1),
+            against_n(|p| p.2),
+        ]);
+    }
+    if md.rows.is_empty() {
+        return Ok(String::new());
+    }
+    Ok(format!(
+        "\nThe exponents b of step time and PCG iterations ~ N^b, fitted as `tangent bench` fits them for fit.json:\n\n{}",
+        md.render()
+    ))
 }
 
 /// `name ms (share %)` for each stage of a bench row's `stage_ms`, largest first.
