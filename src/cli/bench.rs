@@ -1,8 +1,9 @@
 //! `tangent bench`: the cavity step timed at several particle counts on each backend and
-//! preconditioner; writes bench.json.
+//! preconditioner; writes bench.json, the fitted exponents in N (fit.json) and their
+//! log-log plot (bench.png).
 
 use super::parse_preconditioner;
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::PathBuf;
 use tangent::gpu::AdapterChoice;
@@ -19,8 +20,8 @@ pub struct BenchArgs {
     /// `cpu`, `gpu` or both (`cpu,gpu`).
     #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
     pub backends: Vec<String>,
-    /// The pressure solve's preconditioners, each timed on every backend that runs it:
-    /// `jacobi`, `two-level` (CPU only), `multigrid` (CPU only), comma-separated.
+    /// The pressure solve's preconditioners, each tried on every backend (one that a backend
+    /// does not run is a failed row): `jacobi`, `two-level`, `multigrid`, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "jacobi", value_parser = parse_preconditioner)]
     pub preconditioners: Vec<Preconditioner>,
     /// Untimed steps first, then timed ones.
@@ -31,7 +32,7 @@ pub struct BenchArgs {
     /// Take the GPU adapter whose name contains this text.
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
-    /// Where bench.json goes.
+    /// Where bench.json, fit.json and bench.png go.
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
 }
@@ -50,17 +51,11 @@ pub fn main(args: BenchArgs) -> Result<()> {
             other => bail!("--backends: expected cpu or gpu, found {other}"),
         };
         for &pc in &args.preconditioners {
-            if gpu.is_some() && pc != Preconditioner::Jacobi {
-                eprintln!(
-                    "bench: the GPU runs the jacobi preconditioner only; no {} row",
-                    pc.name()
-                );
-                continue;
-            }
             for &n in &args.particles {
                 eprintln!("bench: {backend}, {}, about {n} particles ...", pc.name());
-                // A row that fails (an N beyond the device's buffer limits) is
-                // reported and the others are still measured and written.
+                // A row that fails (an N beyond the device's buffer limits, a
+                // preconditioner the backend does not run) is reported at the end, and
+                // the others are still measured and written.
                 match tangent::bench::bench_one(&args.case, n, gpu, pc, args.warmup, args.steps) {
                     Ok(row) => rows.push(row),
                     Err(e) => failed.push(format!(
@@ -72,9 +67,23 @@ pub fn main(args: BenchArgs) -> Result<()> {
         }
     }
     tangent::bench::print_table(&rows);
+    let fits = tangent::bench::fit(&rows);
+    tangent::bench::print_fit(&fits);
     std::fs::create_dir_all(&args.out)?;
     let path = args.out.join("bench.json");
     tangent::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+    println!("wrote {}", path.display());
+    let path = args.out.join("fit.json");
+    tangent::output::write_atomic(&path, serde_json::to_string_pretty(&fits)?.as_bytes())?;
+    println!("wrote {}", path.display());
+    // Written even with no row, so that no earlier run's plot is left beside this bench.json.
+    let path = args.out.join("bench.png");
+    tangent::output::plot::bench_scaling(
+        &path,
+        &format!("tangent bench: {}", args.case.display()),
+        &tangent::bench::plot_series(&rows),
+    )
+    .with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {}", path.display());
     if !failed.is_empty() {
         bail!(
