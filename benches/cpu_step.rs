@@ -158,14 +158,14 @@ fn multigrid(c: &mut Criterion) {
     for n in [100u32, 316] {
         let solver = cavity_after(n, 3, "multigrid");
         let sys = pressure_system(&solver);
-        let cell = AGGREGATE_SPACINGS * solver.scene.dx;
+        let grid = AggregateGrid::for_scene(&solver.scene);
         let position = &solver.particles.position;
         let rows = sys.rhs.len();
         group.throughput(Throughput::Elements(rows as u64));
         group.bench_function(BenchmarkId::new("build", rows), |b| {
-            b.iter(|| Multigrid::new(&sys.matrix, position, cell).unwrap())
+            b.iter(|| Multigrid::new(&sys.matrix, position, &grid).unwrap())
         });
-        let mg = Multigrid::new(&sys.matrix, position, cell).unwrap();
+        let mg = Multigrid::new(&sys.matrix, position, &grid).unwrap();
         let mut z = vec![0.0; rows];
         group.bench_function(BenchmarkId::new("v_cycle", rows), |b| {
             b.iter(|| mg.apply(&sys.matrix, &sys.rhs, &mut z))

@@ -1,7 +1,8 @@
 //! Throughput of one GPU step of the cavity (particle-steps per second) on the best
 //! adapter, the per-stage GPU times from timestamp queries, and what reordering the fluid
-//! by cell is worth when the particles start in a shuffled order. Without an adapter it
-//! prints that it was skipped. Run with `cargo bench --bench gpu_step`.
+//! by cell is worth when the particles start in a shuffled order, and the multigrid
+//! preconditioner's level build and V-cycle alone. Without an adapter it prints that it was
+//! skipped. Run with `cargo bench --bench gpu_step`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::path::Path;
@@ -88,5 +89,63 @@ fn reorder(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step, reorder);
+/// The device multigrid on one assembled cavity system: the levels' build (cell sort,
+/// Galerkin stencils, the coarsest factorisation) and one V-cycle, each waited for.
+fn multigrid(c: &mut Criterion) {
+    use tangent::cpu::CpuSolver;
+    use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
+    use tangent::gpu::GpuContext;
+    use tangent::gpu::passes::{Multigrid, Pcg, PpeAssemble};
+    use tangent::gpu::state::{GpuState, Scales};
+    let ctx = match GpuContext::new(&AdapterChoice::Best) {
+        Ok(ctx) => ctx,
+        Err(e) => {
+            eprintln!("gpu_step: skipped, no GPU adapter ({e})");
+            return;
+        }
+    };
+    let mut group = c.benchmark_group("gpu_cavity_multigrid");
+    group.sample_size(10);
+    for n in [100u32, 316] {
+        let mut scene = cavity(n);
+        scene.preconditioner = tangent::scene::case::Preconditioner::Multigrid;
+        let mut solver = CpuSolver::new(scene);
+        for _ in 0..3 {
+            solver.step().unwrap();
+        }
+        let (nl, gl) = solver.neighbourhood().unwrap();
+        let s = &solver.scene;
+        let nb = Neighbourhood::of(&solver, &nl, &gl);
+        let dt = solver.next_dt();
+        let div = divergence(&nb, &viscous(&nb, s.nu(), s.body_force, dt));
+        let scales = Scales::of(s);
+        let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
+        state.write_scalar(&ctx, &state.divergence, &div, scales.speed / scales.length);
+        let assembly = PpeAssemble::new(&ctx, s.kernel.kind);
+        let bind = assembly.bind(&ctx, &state);
+        let pcg = Pcg::new(&ctx);
+        let bufs = pcg.buffers(&ctx, state.n_total).unwrap();
+        let mg = Multigrid::new(&ctx, s, &state, &bufs).unwrap();
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        assembly.record(&mut encoder, &bind, &state);
+        ctx.queue.submit([encoder.finish()]);
+        let rows = solver.particles.len();
+        group.throughput(Throughput::Elements(rows as u64));
+        let run = |record: &dyn Fn(&mut wgpu::CommandEncoder)| {
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            record(&mut encoder);
+            ctx.queue.submit([encoder.finish()]);
+            ctx.wait().unwrap();
+        };
+        group.bench_function(BenchmarkId::new("build", rows), |b| {
+            b.iter(|| run(&|e| mg.record_levels(e)))
+        });
+        group.bench_function(BenchmarkId::new("v_cycle", rows), |b| {
+            b.iter(|| run(&|e| mg.record_cycle(e)))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, step, reorder, multigrid);
 criterion_main!(benches);

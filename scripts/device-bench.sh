@@ -141,5 +141,12 @@ EOF
 )
 python3 -c "$merge" "$OUT/bench/bench.json" "$ROWS" "$PRECONDITIONERS" "$PARTICLES" 2>&1 |
     tee -a "$LOG"
-[[ ${PIPESTATUS[0]} == 0 ]] || { log "device-bench: the rows could not be merged"; status=1; }
+if [[ ${PIPESTATUS[0]} == 0 ]]; then
+    # The merged rows' table, fitted exponents (fit.json) and bench.png.
+    "$TANGENT" bench --replot --out "$OUT/bench" 2>&1 | tee -a "$LOG"
+    [[ ${PIPESTATUS[0]} == 0 ]] || { log "device-bench: the rows could not be plotted"; status=1; }
+else
+    log "device-bench: the rows could not be merged"
+    status=1
+fi
 exit $status

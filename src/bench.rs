@@ -12,11 +12,11 @@ use crate::output::plot::ScalingSeries;
 use crate::run::Backend;
 use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BenchRow {
     pub backend: String,
     pub preconditioner: Preconditioner,

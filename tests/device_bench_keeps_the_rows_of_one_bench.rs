@@ -119,6 +119,13 @@ fn the_script_writes_the_rows_of_one_bench_run() {
         assert!(log.contains(row), "the log names {row}:\n{log}");
     }
     assert!(log.contains("GPU adapter 0:"), "the log lists the adapters");
+    // The merged rows replotted: a series per preconditioner, its exponents fitted.
+    let fit: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench/fit.json")).unwrap())
+            .unwrap();
+    assert_eq!(fit.as_array().map(|a| a.len()), Some(2), "{fit}");
+    let png = std::fs::read(out.join("bench/bench.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"), "bench.png is a PNG");
 }
 
 #[test]

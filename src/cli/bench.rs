@@ -35,9 +35,26 @@ pub struct BenchArgs {
     /// Where bench.json, fit.json and bench.png go.
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
+    /// Measure nothing: read `--out`'s bench.json (rows of several runs merged, for
+    /// example) and write its table, fit.json and bench.png again.
+    #[arg(long)]
+    pub replot: bool,
 }
 
 pub fn main(args: BenchArgs) -> Result<()> {
+    if args.replot {
+        let path = args.out.join("bench.json");
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("--replot: reading {}", path.display()))?;
+        let rows: Vec<tangent::bench::BenchRow> =
+            serde_json::from_str(&text).with_context(|| {
+                format!(
+                    "--replot: {}: expected the rows tangent bench writes",
+                    path.display()
+                )
+            })?;
+        return write_outputs(&args, &rows);
+    }
     let choice = match &args.adapter {
         Some(name) => AdapterChoice::Named(name.clone()),
         None => AdapterChoice::Best,
@@ -66,13 +83,26 @@ pub fn main(args: BenchArgs) -> Result<()> {
             }
         }
     }
-    tangent::bench::print_table(&rows);
-    let fits = tangent::bench::fit(&rows);
-    tangent::bench::print_fit(&fits);
     std::fs::create_dir_all(&args.out)?;
     let path = args.out.join("bench.json");
     tangent::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
     println!("wrote {}", path.display());
+    write_outputs(&args, &rows)?;
+    if !failed.is_empty() {
+        bail!(
+            "{} row(s) not measured:\n  {}",
+            failed.len(),
+            failed.join("\n  ")
+        );
+    }
+    Ok(())
+}
+
+/// The table and exponents printed, fit.json and bench.png beside bench.json.
+fn write_outputs(args: &BenchArgs, rows: &[tangent::bench::BenchRow]) -> Result<()> {
+    tangent::bench::print_table(rows);
+    let fits = tangent::bench::fit(rows);
+    tangent::bench::print_fit(&fits);
     let path = args.out.join("fit.json");
     tangent::output::write_atomic(&path, serde_json::to_string_pretty(&fits)?.as_bytes())?;
     println!("wrote {}", path.display());
@@ -81,16 +111,9 @@ pub fn main(args: BenchArgs) -> Result<()> {
     tangent::output::plot::bench_scaling(
         &path,
         &format!("tangent bench: {}", args.case.display()),
-        &tangent::bench::plot_series(&rows),
+        &tangent::bench::plot_series(rows),
     )
     .with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {}", path.display());
-    if !failed.is_empty() {
-        bail!(
-            "{} row(s) not measured:\n  {}",
-            failed.len(),
-            failed.join("\n  ")
-        );
-    }
     Ok(())
 }
