@@ -34,6 +34,7 @@ struct MgParams {
 
 override OMEGA: f32 = 0.7;
 override OVER_CORRECTION: f32 = 1.8;
+override INNER_CORRECTION: f32 = 1.0;
 override LEFT_OUT: f32 = 1e-5;
 override SINGULAR_ROW_SUM: f32 = 1e-3;
 override PINNED_PIVOT: f32 = 1e-5;
@@ -337,7 +338,7 @@ fn correct_level(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     let c = flat(gid, nwg);
     if c < mp.fine_x * mp.fine_y && fine_kept(c) {
         let g = parent(c, fine_dims(), coarse_dims());
-        work[xv(mp.fine_cells, c)] += OVER_CORRECTION * work[xv(mp.coarse_cells, g)];
+        work[xv(mp.fine_cells, c)] += INNER_CORRECTION * work[xv(mp.coarse_cells, g)];
     }
 }
 

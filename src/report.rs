@@ -9,6 +9,7 @@
 
 use crate::output::host::HostSummary;
 use crate::output::write_atomic;
+use crate::scene::case::Preconditioner;
 use crate::scene::{Reference, Scene};
 use crate::sweep::convergence;
 use crate::sweep::cylinder::CylinderRow;
@@ -62,7 +63,7 @@ const PERFORMANCE: &str = "performance.md";
 const README: &str = "../README.md";
 
 /// Every table, in the order the documents hold them.
-pub const TABLES: [Table; 10] = [
+pub const TABLES: [Table; 11] = [
     Table {
         marker: "headline",
         doc: README,
@@ -121,6 +122,12 @@ pub const TABLES: [Table; 10] = [
         marker: "bench",
         doc: PERFORMANCE,
         folder: "bench",
+        render: bench,
+    },
+    Table {
+        marker: "bench-gpu",
+        doc: PERFORMANCE,
+        folder: "bench-gpu",
         render: bench,
     },
 ];
@@ -479,6 +486,17 @@ impl ResolutionFlag {
     }
 }
 
+/// The `--set solver.preconditioner=...` flag a run's command needs, none for the default;
+/// a summary that does not name its preconditioner is Jacobi's.
+fn preconditioner_flag(summary: &Value) -> Option<String> {
+    let used = summary
+        .get("preconditioner")
+        .and_then(Value::as_str)
+        .unwrap_or(Preconditioner::Jacobi.name());
+    (used != Preconditioner::default().name())
+        .then(|| format!("--set solver.preconditioner={used}"))
+}
+
 /// `--set K=V` flags as the overrides Scene::load takes.
 fn overrides_of(flags: &str) -> Vec<String> {
     flags
@@ -728,8 +746,9 @@ fn cavity(src: &Source) -> Result<String> {
                 path.display()
             );
         }
+        let solver = preconditioner_flag(&s).map_or(String::new(), |f| format!(" {f}"));
         commands.push(format!(
-            "tangent run cases/cavity-re100.toml --resolution {n} --set output.vtk=false --out {}/re100-{n}",
+            "tangent run cases/cavity-re100.toml --resolution {n}{solver} --set output.vtk=false --out {}/re100-{n}",
             src.shown
         ));
         hosts.push(host_of(Some(&s), dir, &src.dir)?);
@@ -792,6 +811,7 @@ fn exact(src: &Source) -> Result<String> {
     let mut md = Md::new(&head_row);
     let mut hosts = Vec::new();
     let mut resolutions = Vec::new();
+    let mut solvers: Vec<Option<String>> = Vec::new();
     for (k, r) in rows.iter().enumerate() {
         let row = |key: &str| num(r, &path, key).with_context(|| format!("row {}", k + 1));
         let n = row("spacings")? as u32;
@@ -812,6 +832,7 @@ fn exact(src: &Source) -> Result<String> {
             _ => None,
         };
         hosts.push(host_of(summary.as_ref(), &run, &src.dir)?);
+        solvers.push(summary.as_ref().and_then(preconditioner_flag));
         let mut cells = vec![
             n.to_string(),
             format!("{}", row("particles")?),
@@ -836,6 +857,17 @@ fn exact(src: &Source) -> Result<String> {
     } else {
         format!(" --resolutions {}", list(&resolutions))
     };
+    let mut flags = flags;
+    match solvers.first() {
+        Some(first) if solvers.iter().any(|f| f != first) => {
+            bail!(
+                "{}: its runs used more than one preconditioner",
+                path.display()
+            )
+        }
+        Some(Some(f)) => flags += &format!(" {f}"),
+        _ => {}
+    }
     let command = format!(
         "tangent validate {name}{flags} --set output.vtk=false --out {}",
         src.shown
@@ -895,6 +927,11 @@ fn stability(src: &Source) -> Result<String> {
             &summary_path,
         )?
         .map(ResolutionFlag::set);
+        // The preconditioner travels with the resolution: both are the case's flags.
+        let flag = match (flag, preconditioner_flag(&summary)) {
+            (Some(a), Some(b)) => Some(format!("{a} {b}")),
+            (a, b) => a.or(b),
+        };
         let max_steps = (status == "max-steps").then_some(steps);
         match cases.iter_mut().find(|c| c.case == case) {
             Some(c) => {
@@ -1039,8 +1076,8 @@ fn read_csv(path: &Path) -> Result<Vec<Value>> {
         .collect()
 }
 
-/// How the runs of a cylinder sweep were made, beyond the resolution (which the summaries
-/// record): summary.json does not record the preconditioner.
+/// How the runs of a cylinder sweep were made, beyond the resolution and the preconditioner
+/// (which the summaries record, or leave to Jacobi's).
 struct CylinderRuns {
     /// `--case` where the cases are not cases/cylinder-re<N>.toml.
     case_dir: Option<&'static str>,
@@ -1131,7 +1168,17 @@ fn cylinder_runs(
         let case = cases
             .join(how.case_dir.unwrap_or(""))
             .join(format!("cylinder-re{number}.toml"));
-        let extra = how.flags.iter().find(|f| f.0 == number).map_or("", |f| f.1);
+        let mut extra = how
+            .flags
+            .iter()
+            .find(|f| f.0 == number)
+            .map_or(String::new(), |f| f.1.to_string());
+        if !extra.contains("solver.preconditioner")
+            && let Some(f) = preconditioner_flag(&summary)
+        {
+            extra = [extra.as_str(), f.as_str()].join(" ").trim().to_string();
+        }
+        let extra = extra.as_str();
         let mut overrides = overrides_of(extra);
         let resolution = resolution_flag(&case, &overrides, &summary, &path)?;
         let mut flags = String::new();
@@ -1395,7 +1442,7 @@ fn blockage(src: &Source) -> Result<String> {
 /// The warm-up steps of the bench rows that do not record theirs.
 const BENCH_WARMUP_UNRECORDED: u64 = 3;
 
-/// `tangent bench`: results/bench/bench.json.
+/// `tangent bench`: a folder's bench.json (results/bench, results/bench-gpu).
 fn bench(src: &Source) -> Result<String> {
     let path = src.dir.join("bench.json");
     let json = read_json(&path)?;

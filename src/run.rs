@@ -393,6 +393,7 @@ fn summarise(
     let mut summary = Summary {
         case: scene.name.clone(),
         backend: backend.name(),
+        preconditioner: scene.preconditioner,
         adapter: backend.adapter(),
         reynolds: scene.reynolds(),
         spacing_m: scene.dx,

@@ -102,8 +102,9 @@ fn two_level_preconditioner_changes_iterations_not_the_flow() {
 }
 
 #[test]
-fn the_gpu_refuses_the_cpu_only_preconditioners() {
-    for preconditioner in ["two-level", "multigrid"] {
+fn the_gpu_refuses_the_cpu_only_preconditioner() {
+    {
+        let preconditioner = "two-level";
         let scene = common::cavity(&[
             "resolution.particles=21",
             &format!("solver.preconditioner=\"{preconditioner}\""),

@@ -20,6 +20,10 @@ fn cylinder(particles: u32) -> Scene {
         &[
             format!("resolution.particles={particles}"),
             "output.vtk=false".into(),
+            // Jacobi commutes with the mirror, so the solve's residual keeps the symmetry;
+            // the multigrid's aggregate grid is not mirror-symmetric, and the 1e-6 residual
+            // it leaves adds some 1e-3 U of asymmetry over these steps.
+            "solver.preconditioner=\"jacobi\"".into(),
         ],
     )
     .expect("the cylinder case loads")

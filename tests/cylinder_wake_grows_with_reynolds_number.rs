@@ -20,6 +20,10 @@ fn steady_wake(re: u32) -> Summary {
         &[
             "resolution.particles=69".to_string(),
             "output.vtk=false".into(),
+            // The bands below are Jacobi's. At 4.5 dx per diameter the steady wake depends
+            // on the pattern of the solve's 1e-6 residual: the multigrid, to the same
+            // tolerance, settles at 2.11 (Re 20) and 2.48 (Re 40).
+            "solver.preconditioner=\"jacobi\"".into(),
         ],
     )
     .expect("the cylinder case loads");

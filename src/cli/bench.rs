@@ -22,7 +22,7 @@ pub struct BenchArgs {
     pub backends: Vec<String>,
     /// The pressure solve's preconditioners, each tried on every backend (one that a backend
     /// does not run is a failed row): `jacobi`, `two-level`, `multigrid`, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "jacobi", value_parser = parse_preconditioner)]
+    #[arg(long, value_delimiter = ',', default_value = "multigrid", value_parser = parse_preconditioner)]
     pub preconditioners: Vec<Preconditioner>,
     /// Untimed steps first, then timed ones.
     #[arg(long, default_value_t = 5)]

@@ -16,7 +16,8 @@
 //! A cell whose operator row is nothing (an empty cell, or an aggregate without couplings
 //! to the rest) is left out: its row is zero, its inverse diagonal zero, and the levels
 //! next to it neither restrict from it nor prolong into it. Smoothing is one damped-Jacobi
-//! sweep before and one after; the coarse correction is scaled by `OVER_CORRECTION`; the
+//! sweep before and one after; the particles' coarse correction is scaled by
+//! `OVER_CORRECTION` and the coarse levels' own by `INNER_CORRECTION`; the
 //! coarsest level is solved exactly by a dense Cholesky factorisation. The cycle is
 //! symmetric and positive definite on the range of A, so CG stays valid.
 
@@ -34,8 +35,15 @@ pub const COARSEST_ROWS: usize = 256;
 /// The damped-Jacobi smoother's weight.
 pub const OMEGA: f64 = 0.7;
 
-/// The scale of the coarse correction: below 2, so the cycle stays positive definite.
+/// The scale of the particles' coarse correction: below 2, so the cycle stays positive
+/// definite.
 pub const OVER_CORRECTION: f64 = 1.8;
+
+/// The scale of the coarse levels' own corrections. Over-correcting there too lets the
+/// inner cycle's B_c A_c exceed 1 and the outer correction then reach 2 (f32 round-off in
+/// the device's coarse stencils was enough for the CG to stall): at 1 the inner cycle
+/// stays below 1, so the particles' 1.8 keeps the whole cycle positive definite.
+pub const INNER_CORRECTION: f64 = 1.0;
 
 /// Cells a coarse operator reaches along each axis. On level 1, cells of at least half the
 /// kernel's support reach two; halving keeps two (one inside, and one more where a periodic
@@ -350,7 +358,7 @@ impl Multigrid {
             .enumerate()
             .for_each(|(c, xc)| {
                 if level.kept(c) {
-                    *xc += OVER_CORRECTION * e[parent(c, level.dims, coarse.dims)];
+                    *xc += INNER_CORRECTION * e[parent(c, level.dims, coarse.dims)];
                 }
             });
         let t = residual(&x);

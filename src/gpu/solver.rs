@@ -27,8 +27,10 @@ use glam::DVec2;
 
 /// The relative residual f32 PCG is asked for at least (DESIGN.md §4: 1e-5 on the GPU).
 pub const GPU_TOLERANCE_FLOOR: f64 = 1e-5;
-/// PCG iterations between residual read-backs.
+/// PCG iterations between residual read-backs: Jacobi's hundreds of cheap iterations are
+/// checked every 10, the multigrid's ten or so dearer ones every 2.
 const CHECK_EVERY: u32 = 10;
+const MULTIGRID_CHECK_EVERY: u32 = 2;
 /// Steps between reorderings of the fluid by cell. Particles move less than a quarter of h
 /// a step (the CFL limit), so the order stays close to sorted in between.
 pub const REORDER_EVERY: u64 = 8;
@@ -385,6 +387,19 @@ impl GpuSolver {
             mg.record_levels(&mut encoder);
         }
         self.ctx.queue.submit([encoder.finish()]);
+        // Rows that outgrew their buffer were not written, and a solve on them means
+        // nothing: the step is undone and made again with room, before the solve.
+        let overflow = ps
+            .search
+            .overflow(&self.ctx)
+            .map_err(|e| gpu_error(step, e))?;
+        if overflow > 0 {
+            let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+            self.snapshot.restore(&mut encoder, st);
+            self.ctx.queue.submit([encoder.finish()]);
+            self.regrow(overflow).map_err(|e| gpu_error(step, e))?;
+            return Ok(None);
+        }
         let tolerance = s.tolerance.max(GPU_TOLERANCE_FLOOR);
         let pcg = ps
             .pcg
@@ -397,7 +412,10 @@ impl GpuSolver {
                 PcgLimits {
                     tolerance,
                     max_iterations: s.max_iterations,
-                    check_every: CHECK_EVERY,
+                    check_every: match ps.multigrid {
+                        Some(_) => MULTIGRID_CHECK_EVERY,
+                        None => CHECK_EVERY,
+                    },
                 },
                 ps.multigrid.as_ref(),
             )
@@ -430,7 +448,6 @@ impl GpuSolver {
         mark(&mut encoder, 11);
         encoder.copy_buffer_to_buffer(ps.speed_new.result(), 0, &self.status, 0, 4);
         encoder.copy_buffer_to_buffer(&st.crossings, 0, &self.status, 4, 4);
-        ps.search.copy_total(&mut encoder, &self.status, 8);
         if let Some(g) = &ps.ghosts {
             encoder.copy_buffer_to_buffer(&g.overflow, 0, &self.status, 12, 4);
         }
@@ -453,13 +470,6 @@ impl GpuSolver {
             c.collect(&self.ctx).map_err(|e| gpu_error(step, e))?;
         }
         let max_speed = f32::from_bits(status[0]) as f64 * self.scales.speed;
-        if !ps.search.fits(status[2]) {
-            let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
-            self.snapshot.restore(&mut encoder, st);
-            self.ctx.queue.submit([encoder.finish()]);
-            self.regrow(status[2]).map_err(|e| gpu_error(step, e))?;
-            return Ok(None);
-        }
         let failure = if status[3] > 0 {
             Some(StepError::Gpu {
                 step,

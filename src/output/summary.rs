@@ -8,6 +8,8 @@ use std::path::Path;
 pub struct Summary {
     pub case: String,
     pub backend: String,
+    /// The pressure solve's preconditioner (`solver.preconditioner`).
+    pub preconditioner: crate::scene::case::Preconditioner,
     /// The GPU adapter (name, backend, driver, limits) on the GPU backend.
     pub adapter: Option<crate::gpu::AdapterSummary>,
     /// The machine it ran on.

@@ -325,15 +325,15 @@ pub struct SolverSection {
 #[serde(rename_all = "kebab-case")]
 pub enum Preconditioner {
     /// The diagonal: cheap per iteration, iterations grow with the particles across the
-    /// domain. Both backends (the GPU's only one).
-    #[default]
+    /// domain. Both backends.
     Jacobi,
     /// The diagonal plus an exact coarse solve on aggregates of 2 x 2 spacings (additive
     /// two-level): iterations nearly independent of the resolution. CPU only.
     TwoLevel,
     /// One V-cycle of aggregation multigrid on the cell grid (2 x 2 cells per aggregate,
     /// level after level): iterations flat with the resolution at a cost linear in the
-    /// particles. CPU only.
+    /// particles. Both backends; the default.
+    #[default]
     Multigrid,
 }
 

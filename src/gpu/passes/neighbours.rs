@@ -270,18 +270,6 @@ impl NeighbourSearch {
         );
     }
 
-    /// Copies the rows' total of the last search (entry n of the offsets) to `offset` in
-    /// `target`, for the step's status read.
-    pub fn copy_total(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        target: &wgpu::Buffer,
-        offset: u64,
-    ) {
-        let n = self.params.n as u64;
-        encoder.copy_buffer_to_buffer(&self.neighbours, 4 * n, target, offset, 4);
-    }
-
     /// Whether rows of `total` entries fit the buffer.
     pub fn fits(&self, total: u32) -> bool {
         self.params.n as u64 + 1 + total as u64 <= self.room
