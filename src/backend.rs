@@ -63,6 +63,12 @@ impl Backend for CpuSolver {
     fn step(&mut self) -> Result<StepReport, StepError> {
         CpuSolver::step(self)
     }
+    fn stage_times_ms(&self) -> Vec<(String, f64)> {
+        CpuSolver::stage_times_ms(self)
+    }
+    fn time_every_step(&mut self) {
+        CpuSolver::time_every_step(self)
+    }
     fn time(&self) -> f64 {
         self.time
     }

@@ -2,9 +2,12 @@
 //! scan per particle. Periodic axes wrap the cell index and use minimum-image vectors.
 
 use crate::sph::domain::Domain;
+use crate::sph::kernel::Kernel;
 use crate::sph::mbt::within;
+use crate::sph::operators;
 use glam::DVec2;
 use rayon::prelude::*;
+use std::sync::OnceLock;
 
 /// Particles binned into square cells at least one support radius wide.
 #[derive(Clone, Debug)]
@@ -153,14 +156,37 @@ impl CellGrid {
     }
 }
 
-/// Fixed-capacity neighbour lists (as on the GPU): row i holds the particles j != i with
-/// |r_i - r_j| inside the support, sorted by index.
+/// Neighbour lists as compressed rows: row i holds the particles j != i with
+/// |r_i - r_j| inside the support, sorted by index, each with its minimum-image vector
+/// r_ij = r_i - r_j. A row longer than the capacity is an overflow, as on the GPU.
 #[derive(Clone, Debug)]
 pub struct NeighbourLists {
     pub capacity: usize,
-    pub count: Vec<u32>,
-    pub index: Vec<u32>,
+    /// Row i's pairs are `start[i]..start[i + 1]` of `index` and `rij`.
+    start: Vec<usize>,
+    index: Vec<u32>,
+    rij: Vec<DVec2>,
+    /// The kernel's values on every pair, computed on first use.
+    kernel_terms: OnceLock<KernelTerms>,
 }
+
+/// A kernel's values on every pair of the lists, in the lists' order: each is computed once
+/// a step for every sum that reads it, by the same function the operators call.
+#[derive(Clone, Debug)]
+pub struct KernelTerms {
+    kernel: Kernel,
+    /// [`operators::grad_w`] of r_ij.
+    pub grad_w: Vec<DVec2>,
+    /// [`operators::laplacian_weight`] of |r_ij|.
+    pub laplacian_weight: Vec<f64>,
+}
+
+/// Rows per work item of the search; the items' rows are joined in order, so the lists do
+/// not depend on the thread count.
+const ROWS: usize = 1024;
+
+/// Pairs per work item of the kernel terms.
+const PAIRS: usize = 16384;
 
 /// A particle had more neighbours than the lists hold.
 #[derive(Clone, Debug, PartialEq)]
@@ -194,48 +220,138 @@ impl NeighbourLists {
     ) -> Result<NeighbourLists, NeighbourOverflow> {
         let grid = CellGrid::build(domain, support, positions);
         let n = positions.len();
-        let mut count = vec![0u32; n];
-        let mut index = vec![0u32; n * capacity];
-        let overflow = index
-            .par_chunks_mut(capacity)
-            .zip(count.par_iter_mut())
-            .enumerate()
-            .filter_map(|(i, (row, c))| {
-                let p = positions[i];
-                let mut k = 0usize;
-                let mut found = 0usize;
-                grid.for_each_candidate(p, |j| {
-                    if j as usize != i
-                        && within(domain.min_image(p - positions[j as usize]), support)
-                    {
-                        if k < capacity {
-                            row[k] = j;
-                            k += 1;
+        let chunks: Vec<RowChunk> = (0..n.div_ceil(ROWS))
+            .into_par_iter()
+            .map(|c| {
+                let rows = c * ROWS..((c + 1) * ROWS).min(n);
+                let mut chunk = RowChunk {
+                    len: Vec::with_capacity(rows.len()),
+                    index: Vec::with_capacity(rows.len() * capacity / 2),
+                    rij: Vec::with_capacity(rows.len() * capacity / 2),
+                    overflow: None,
+                };
+                let mut row: Vec<(u32, DVec2)> = Vec::with_capacity(capacity);
+                for i in rows {
+                    let p = positions[i];
+                    row.clear();
+                    grid.for_each_candidate(p, |j| {
+                        let d = domain.min_image(p - positions[j as usize]);
+                        if j as usize != i && within(d, support) {
+                            row.push((j, d));
                         }
-                        found += 1;
+                    });
+                    if row.len() > capacity && chunk.overflow.is_none() {
+                        chunk.overflow = Some(NeighbourOverflow {
+                            particle: i,
+                            found: row.len(),
+                            capacity,
+                        });
                     }
-                });
-                row[..k].sort_unstable();
-                *c = k as u32;
-                (found > capacity).then_some(NeighbourOverflow {
-                    particle: i,
-                    found,
-                    capacity,
-                })
+                    row.sort_unstable_by_key(|&(j, _)| j);
+                    chunk.len.push(row.len());
+                    chunk.index.extend(row.iter().map(|&(j, _)| j));
+                    chunk.rij.extend(row.iter().map(|&(_, d)| d));
+                }
+                chunk
             })
-            .min_by_key(|o| o.particle);
-        match overflow {
-            Some(o) => Err(o),
-            None => Ok(NeighbourLists {
-                capacity,
-                count,
-                index,
-            }),
+            .collect();
+        if let Some(o) = chunks.iter().find_map(|c| c.overflow.clone()) {
+            return Err(o);
         }
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for l in chunks.iter().flat_map(|c| &c.len) {
+            start.push(start.last().unwrap() + l);
+        }
+        Ok(NeighbourLists {
+            capacity,
+            index: join(chunks.iter().map(|c| &c.index[..]), 0),
+            rij: join(chunks.iter().map(|c| &c.rij[..]), DVec2::ZERO),
+            start,
+            kernel_terms: OnceLock::new(),
+        })
+    }
+
+    /// Particles the lists have rows for.
+    pub fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Row i's pairs, as a range of the lists' arrays (`rij`, the kernel terms).
+    #[inline]
+    pub fn pairs(&self, i: usize) -> std::ops::Range<usize> {
+        self.start[i]..self.start[i + 1]
     }
 
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
-        &self.index[i * self.capacity..i * self.capacity + self.count[i] as usize]
+        &self.index[self.pairs(i)]
     }
+
+    /// r_ij of every pair, row after row.
+    pub fn rij(&self) -> &[DVec2] {
+        &self.rij
+    }
+
+    /// The kernel's values on every pair (computed on the first call). The lists serve
+    /// one kernel: asking with another is a bug.
+    pub fn kernel_terms(&self, kernel: &Kernel) -> &KernelTerms {
+        let terms = self.kernel_terms.get_or_init(|| {
+            let grad_w = self
+                .rij
+                .par_iter()
+                .with_min_len(PAIRS)
+                .map(|r| operators::grad_w(kernel, *r))
+                .collect();
+            let laplacian_weight = self
+                .rij
+                .par_iter()
+                .with_min_len(PAIRS)
+                .map(|r| operators::laplacian_weight(kernel, r.length()))
+                .collect();
+            KernelTerms {
+                kernel: *kernel,
+                grad_w,
+                laplacian_weight,
+            }
+        });
+        assert_eq!(
+            terms.kernel, *kernel,
+            "neighbour lists asked for the terms of a second kernel"
+        );
+        terms
+    }
+}
+
+/// One work item's rows: their lengths, pairs, and the first overflow among them.
+struct RowChunk {
+    len: Vec<usize>,
+    index: Vec<u32>,
+    rij: Vec<DVec2>,
+    overflow: Option<NeighbourOverflow>,
+}
+
+/// The parts one after the other, copied in parallel.
+fn join<'a, T: Copy + Send + Sync + 'a>(
+    parts: impl Iterator<Item = &'a [T]>,
+    fill: T,
+) -> Vec<T> {
+    let parts: Vec<&[T]> = parts.collect();
+    let mut out = vec![fill; parts.iter().map(|p| p.len()).sum()];
+    let mut rest = &mut out[..];
+    let mut slices = Vec::with_capacity(parts.len());
+    for part in &parts {
+        let (slice, tail) = rest.split_at_mut(part.len());
+        slices.push(slice);
+        rest = tail;
+    }
+    slices
+        .into_par_iter()
+        .zip(parts)
+        .for_each(|(slice, part)| slice.copy_from_slice(part));
+    out
 }

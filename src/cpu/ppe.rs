@@ -112,10 +112,10 @@ pub struct PressureSystem {
 /// thread count.
 const CHUNK: usize = 512;
 
-/// One chunk of assembled rows: row lengths, columns, values, right-hand sides.
-type RowChunk = (Vec<usize>, Vec<u32>, Vec<f64>, Vec<f64>);
-
-/// Assembles the PPE for divergence `div` of the predicted velocity.
+/// Assembles the PPE for divergence `div` of the predicted velocity. Row i holds the
+/// diagonal and i's neighbours in column order, so the rows' layout is known from the
+/// neighbour lists before any coefficient is computed, and the rows are filled in place,
+/// in parallel.
 pub fn assemble(
     nb: &Neighbourhood,
     div: &[f64],
@@ -126,79 +126,74 @@ pub fn assemble(
     let p = nb.particles;
     let n = p.len();
     let kernel = nb.kernel;
-    let coupling = |vi: f64, vj: f64, r: DVec2| -vi * vj * laplacian_weight(kernel, r.length());
-    let chunks: Vec<RowChunk> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            let rows = c * CHUNK..((c + 1) * CHUNK).min(n);
-            let mut len = Vec::with_capacity(rows.len());
-            let mut cols: Vec<u32> = Vec::new();
-            let mut vals = Vec::new();
-            let mut rhs = Vec::with_capacity(rows.len());
-            for i in rows {
-                let start = cols.len();
-                let neighbours = nb.neighbours.of(i);
-                let diag_at = neighbours.partition_point(|&j| (j as usize) < i);
-                for &j in &neighbours[..diag_at] {
-                    cols.push(j);
-                }
-                cols.push(i as u32);
-                for &j in &neighbours[diag_at..] {
-                    cols.push(j);
-                }
-                vals.resize(cols.len(), 0.0);
-                let row = &mut vals[start..];
-                let vi = p.volume(i);
-                let mut diag = 0.0;
-                let mut b = 0.0;
-                for (k, (_, r, vj)) in nb.real(i).enumerate() {
-                    let a = coupling(vi, vj, r);
-                    let slot = if k < diag_at { k } else { k + 1 };
-                    row[slot] -= a;
-                    diag += a;
-                    if !p.is_fluid(i) && force != DVec2::ZERO {
-                        // Wall row: the discrete normal derivative equals rho F . n.
-                        let n = p.wall_normal[i - p.n_fluid];
-                        b += a * rho * force.dot(n) * r.dot(n);
-                    }
-                }
-                if p.is_fluid(i) {
-                    b -= vi * rho * div[i] / dt;
-                    for g in nb.ghosts_of(i) {
-                        let j = g.mother as usize;
-                        let a = coupling(vi, nb.ghost_volume(g), g.offset);
-                        b += a * nb.ghost_pressure_offset(g, rho, force);
-                        if j == i {
-                            // The particle's own mirror: p_i - p_g adds nothing.
-                            continue;
-                        }
-                        let slot = cols[start..]
-                            .binary_search(&(j as u32))
-                            .expect("a ghost's mother is a neighbour");
-                        row[slot] -= a;
-                        diag += a;
-                    }
-                }
-                row[diag_at] = diag;
-                len.push(cols.len() - start);
-                rhs.push(b);
-            }
-            (len, cols, vals, rhs)
-        })
-        .collect();
+    let weight = &nb.terms().laplacian_weight;
+    let rij = nb.neighbours.rij();
     let mut row_ptr = Vec::with_capacity(n + 1);
     row_ptr.push(0u32);
-    let mut col = Vec::new();
-    let mut val = Vec::new();
-    let mut rhs = Vec::with_capacity(n);
-    for (len, cols, vals, b) in chunks {
-        for l in len {
-            row_ptr.push(row_ptr.last().unwrap() + l as u32);
-        }
-        col.extend(cols);
-        val.extend(vals);
-        rhs.extend(b);
+    for i in 0..n {
+        row_ptr.push(row_ptr[i] + nb.neighbours.of(i).len() as u32 + 1);
     }
+    let nnz = row_ptr[n] as usize;
+    let mut col = vec![0u32; nnz];
+    let mut val = vec![0.0f64; nnz];
+    let mut rhs = vec![0.0f64; n];
+    // Each work item's rows as disjoint slices of the arrays.
+    let mut items = Vec::with_capacity(n.div_ceil(CHUNK));
+    let (mut col_rest, mut val_rest) = (&mut col[..], &mut val[..]);
+    for (c, rhs_rows) in rhs.chunks_mut(CHUNK).enumerate() {
+        let rows = c * CHUNK..c * CHUNK + rhs_rows.len();
+        let len = (row_ptr[rows.end] - row_ptr[rows.start]) as usize;
+        let (cols, col_tail) = col_rest.split_at_mut(len);
+        let (vals, val_tail) = val_rest.split_at_mut(len);
+        (col_rest, val_rest) = (col_tail, val_tail);
+        items.push((rows, cols, vals, rhs_rows));
+    }
+    items.into_par_iter().for_each(|(rows, cols, vals, rhs_rows)| {
+        let base = row_ptr[rows.start] as usize;
+        for (i, b_i) in rows.zip(rhs_rows) {
+            let start = row_ptr[i] as usize - base;
+            let end = row_ptr[i + 1] as usize - base;
+            let (cols, row) = (&mut cols[start..end], &mut vals[start..end]);
+            let neighbours = nb.neighbours.of(i);
+            let diag_at = neighbours.partition_point(|&j| (j as usize) < i);
+            cols[..diag_at].copy_from_slice(&neighbours[..diag_at]);
+            cols[diag_at] = i as u32;
+            cols[diag_at + 1..].copy_from_slice(&neighbours[diag_at..]);
+            let vi = p.volume(i);
+            let mut diag = 0.0;
+            let mut b = 0.0;
+            for (k, (pair, j)) in nb.pairs(i).enumerate() {
+                let a = -vi * p.volume(j) * weight[pair];
+                let slot = if k < diag_at { k } else { k + 1 };
+                row[slot] -= a;
+                diag += a;
+                if !p.is_fluid(i) && force != DVec2::ZERO {
+                    // Wall row: the discrete normal derivative equals rho F . n.
+                    let n = p.wall_normal[i - p.n_fluid];
+                    b += a * rho * force.dot(n) * rij[pair].dot(n);
+                }
+            }
+            if p.is_fluid(i) {
+                b -= vi * rho * div[i] / dt;
+                for g in nb.ghosts_of(i) {
+                    let j = g.mother as usize;
+                    let a = -vi * nb.ghost_volume(g) * laplacian_weight(kernel, g.offset.length());
+                    b += a * nb.ghost_pressure_offset(g, rho, force);
+                    if j == i {
+                        // The particle's own mirror: p_i - p_g adds nothing.
+                        continue;
+                    }
+                    let slot = cols
+                        .binary_search(&(j as u32))
+                        .expect("a ghost's mother is a neighbour");
+                    row[slot] -= a;
+                    diag += a;
+                }
+            }
+            row[diag_at] = diag;
+            *b_i = b;
+        }
+    });
     let symbolic = SymbolicSparseColMat::new_checked(n, n, row_ptr, None, col);
     let matrix = Csr {
         matrix: SparseColMat::new(symbolic, val),

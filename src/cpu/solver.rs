@@ -11,8 +11,10 @@ use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
 use crate::sph::drive::FlowDrive;
+use crate::sph::wall_force::WallForce;
 use crate::state::SolverState;
 use glam::DVec2;
+use std::time::Instant;
 
 /// What one step did.
 #[derive(Clone, Debug)]
@@ -71,6 +73,34 @@ pub struct CpuSolver {
     /// The fluid's mass, kg/m: constant, as no particle is added or removed once the run
     /// has started.
     fluid_mass: f64,
+    /// Per-stage wall-clock times, once `time_every_step` asks for them.
+    clock: Option<StageClock>,
+}
+
+/// Wall-clock milliseconds per stage, summed over the steps timed.
+#[derive(Default)]
+struct StageClock {
+    /// The stages in the order the steps ran them, with their total milliseconds.
+    totals_ms: Vec<(&'static str, f64)>,
+    timed: u64,
+    mark: Option<Instant>,
+}
+
+impl StageClock {
+    fn start(&mut self) {
+        self.mark = Some(Instant::now());
+    }
+
+    /// Charges the time since the last mark to `stage`.
+    fn lap(&mut self, stage: &'static str) {
+        let now = Instant::now();
+        let ms = self.mark.map_or(0.0, |m| (now - m).as_secs_f64() * 1e3);
+        match self.totals_ms.iter_mut().find(|(name, _)| *name == stage) {
+            Some((_, total)) => *total += ms,
+            None => self.totals_ms.push((stage, ms)),
+        }
+        self.mark = Some(now);
+    }
 }
 
 impl CpuSolver {
@@ -96,6 +126,7 @@ impl CpuSolver {
             force: scene_force,
             forcing: None,
             fluid_mass,
+            clock: None,
         }
     }
 
@@ -124,25 +155,60 @@ impl CpuSolver {
 
     /// The neighbour lists and ghosts of the current state (stages 1-2).
     pub fn neighbourhood(&self) -> Result<(NeighbourLists, GhostLists), StepError> {
-        let p = &self.particles;
-        let support = self.scene.kernel.support();
+        let nl = self.neighbour_lists()?;
+        let gl = self.ghost_lists(&nl);
+        Ok((nl, gl))
+    }
+
+    /// The neighbour lists with the kernel's values on their pairs.
+    fn neighbour_lists(&self) -> Result<NeighbourLists, StepError> {
         let nl = NeighbourLists::build(
             &self.scene.domain,
-            support,
-            &p.position,
+            self.scene.kernel.support(),
+            &self.particles.position,
             self.neighbour_capacity,
         )
         .map_err(|overflow| StepError::NeighbourOverflow {
             step: self.steps + 1,
             overflow,
         })?;
-        let gl = match self.scene.wall_treatment.ghost_rule() {
+        nl.kernel_terms(&self.scene.kernel);
+        Ok(nl)
+    }
+
+    fn ghost_lists(&self, nl: &NeighbourLists) -> GhostLists {
+        let p = &self.particles;
+        match self.scene.wall_treatment.ghost_rule() {
             Some(rule) if self.plan.has_ghosts() => {
-                ghosts(p, &nl, &self.scene.domain, support, rule)
+                ghosts(p, nl, &self.scene.domain, self.scene.kernel.support(), rule)
             }
             _ => GhostLists::empty(p.n_fluid),
-        };
-        Ok((nl, gl))
+        }
+    }
+
+    /// The ghost stage the plan has, by its name.
+    fn ghost_stage(&self) -> &'static str {
+        [Stage::MbtGhosts, Stage::SingleTangentGhosts]
+            .into_iter()
+            .find(|s| self.plan.has(*s))
+            .map_or("ghosts", Stage::name)
+    }
+
+    /// Times every step from now on, forgetting the steps timed so far (for benchmarks).
+    pub fn time_every_step(&mut self) {
+        self.clock = Some(StageClock::default());
+    }
+
+    /// Mean wall-clock milliseconds per stage over the timed steps, in step order (empty
+    /// until `time_every_step`).
+    pub fn stage_times_ms(&self) -> Vec<(String, f64)> {
+        self.clock.as_ref().map_or_else(Vec::new, |c| {
+            let n = c.timed.max(1) as f64;
+            c.totals_ms
+                .iter()
+                .map(|(name, ms)| (name.to_string(), ms / n))
+                .collect()
+        })
     }
 
     /// The dt the next step takes (stage 3).
@@ -151,8 +217,31 @@ impl CpuSolver {
     }
 
     pub fn step(&mut self) -> Result<StepReport, StepError> {
-        let (nl, gl) = self.neighbourhood()?;
+        let mut clock = self.clock.take();
+        let report = self.timed_step(&mut clock);
+        if let Some(c) = clock.as_mut().filter(|_| report.is_ok()) {
+            c.timed += 1;
+        }
+        self.clock = clock;
+        report
+    }
+
+    /// One step, each stage charged to `clock` where there is one.
+    fn timed_step(&mut self, clock: &mut Option<StageClock>) -> Result<StepReport, StepError> {
+        if let Some(c) = clock.as_mut() {
+            c.start();
+        }
+        let mut lap = |stage: &'static str| {
+            if let Some(c) = clock.as_mut() {
+                c.lap(stage);
+            }
+        };
+        let nl = self.neighbour_lists()?;
+        lap(Stage::Neighbours.name());
+        let gl = self.ghost_lists(&nl);
+        lap(self.ghost_stage());
         let dt = self.next_dt();
+        lap(Stage::TimeStep.name());
         let s = &self.scene;
         let step = self.steps + 1;
         let rho = s.density;
@@ -163,6 +252,7 @@ impl CpuSolver {
         };
         if let Some(d) = self.drive.as_mut() {
             force.x = d.force(self.particles.mean_velocity().x, dt);
+            lap(Stage::FlowDrive.name());
         }
         self.force = force;
         let nu = if self.plan.has(Stage::Viscous) {
@@ -198,11 +288,16 @@ impl CpuSolver {
 
         let mut v_star = stages::viscous(&nb, nu, force, dt);
         check(&v_star, "viscous")?;
+        lap(Stage::Viscous.name());
         if let Some(wall) = s.wall_force().filter(|_| self.plan.has_wall_force()) {
             for (v, a) in v_star.iter_mut().zip(stages::wall_force(&nb, wall)) {
                 *v += dt * a;
             }
             check(&v_star, wall.name())?;
+            lap(match wall {
+                WallForce::LennardJones { .. } => Stage::LennardJonesForce.name(),
+                WallForce::Monaghan { .. } => Stage::MonaghanForce.name(),
+            });
         }
         let fringe = s.fringe.filter(|_| self.plan.has(Stage::Fringe));
         if let Some(f) = fringe {
@@ -215,8 +310,13 @@ impl CpuSolver {
             force.x * self.fluid_mass
                 + fringe.map_or(0.0, |f| stages::fringe_force(&self.particles, f))
         });
+        if fringe.is_some() {
+            lap(Stage::Fringe.name());
+        }
         let div = stages::divergence(&nb, &v_star);
+        lap("divergence");
         let system = ppe::assemble(&nb, &div, dt, rho, force);
+        lap("ppe-assemble");
         let mut pressure = self.particles.pressure.clone();
         // Coarse levels that cannot be built leave the solve to Jacobi alone: the same
         // answer, in more iterations; the report says why.
@@ -242,6 +342,11 @@ impl CpuSolver {
             (Some(Err(why)), _) | (_, Some(Err(why))) => Some(why.clone()),
             _ => None,
         };
+        match s.preconditioner {
+            Preconditioner::Jacobi => {}
+            Preconditioner::TwoLevel => lap("two-level-setup"),
+            Preconditioner::Multigrid => lap("multigrid-setup"),
+        }
         let pcg = ppe::pcg_preconditioned(
             &system.matrix,
             &system.rhs,
@@ -257,11 +362,15 @@ impl CpuSolver {
                 stage: "pressure-solve",
             });
         }
+        lap(Stage::PressureSolve.name());
         let mut v = stages::projection(&nb, &v_star, &pressure, rho, force, dt);
         check(&v, "projection")?;
+        lap(Stage::Projection.name());
         let shift = if self.plan.has(Stage::Shifting) {
             let max_speed = v.iter().map(|x| x.length()).fold(0.0, f64::max);
-            stages::shifting(&nb, &mut v, stages::ShiftParams::of(s), max_speed, dt)
+            let shift = stages::shifting(&nb, &mut v, stages::ShiftParams::of(s), max_speed, dt);
+            lap(Stage::Shifting.name());
+            shift
         } else {
             Vec::new()
         };
@@ -276,6 +385,7 @@ impl CpuSolver {
         self.time += dt;
         self.steps = step;
         self.forcing = forcing;
+        lap(Stage::Advection.name());
         Ok(StepReport {
             dt,
             pcg,

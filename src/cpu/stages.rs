@@ -5,7 +5,7 @@
 //! of the fluid particle; ghosts take their fields from their mother and wall particle.
 
 use crate::cpu::ghosts::GhostLists;
-use crate::cpu::neighbours::NeighbourLists;
+use crate::cpu::neighbours::{KernelTerms, NeighbourLists};
 use crate::particles::Particles;
 use crate::sph::domain::Domain;
 use crate::sph::fringe::Fringe;
@@ -13,7 +13,7 @@ use crate::sph::kernel::Kernel;
 use crate::sph::mbt::Ghost;
 use crate::sph::operators;
 use crate::sph::wall_force::WallForce;
-use glam::DVec2;
+use glam::{DMat2, DVec2};
 use rayon::prelude::*;
 
 /// What the stages read: the state and this step's neighbours and ghosts.
@@ -46,14 +46,35 @@ impl<'a> Neighbourhood<'a> {
     #[inline]
     pub fn real(&self, i: usize) -> impl Iterator<Item = (usize, DVec2, f64)> + '_ {
         let p = self.particles;
-        self.neighbours.of(i).iter().map(move |&j| {
-            let j = j as usize;
-            (
-                j,
-                self.domain.min_image(p.position[i] - p.position[j]),
-                p.volume(j),
-            )
-        })
+        let rij = self.neighbours.rij();
+        self.pairs(i).map(move |(k, j)| (j, rij[k], p.volume(j)))
+    }
+
+    /// Real neighbours of i as (k, j): k the pair's index in the lists' arrays.
+    #[inline]
+    pub fn pairs(&self, i: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.neighbours
+            .pairs(i)
+            .zip(self.neighbours.of(i))
+            .map(|(k, &j)| (k, j as usize))
+    }
+
+    /// The wall particles among i's real neighbours, as (j, r_ij), in index order. They
+    /// follow the fluid in the particle order, so they end each row.
+    #[inline]
+    pub fn wall_neighbours(&self, i: usize) -> impl Iterator<Item = (usize, DVec2)> + '_ {
+        let row = self.neighbours.of(i);
+        let first_wall = row.partition_point(|&j| (j as usize) < self.particles.n_fluid);
+        let rij = &self.neighbours.rij()[self.neighbours.pairs(i)];
+        row[first_wall..]
+            .iter()
+            .zip(&rij[first_wall..])
+            .map(|(&j, &r)| (j as usize, r))
+    }
+
+    /// The kernel's values on the pairs of the lists.
+    pub fn terms(&self) -> &'a KernelTerms {
+        self.neighbours.kernel_terms(self.kernel)
     }
 
     /// Ghosts of fluid particle i (none for a wall particle).
@@ -105,20 +126,71 @@ impl<'a> Neighbourhood<'a> {
         p.wall_condition[k].wall_velocity_seen(v[i], v[j], p.wall_normal[k])
     }
 
-    /// Samples (r_ij, V_j, v_j) of a velocity field, ghosts included.
-    pub fn velocity_samples<'b>(
+    /// Samples (grad_i W_ij, V_j, v_j) of a velocity field, ghosts included.
+    pub fn velocity_gradients<'b>(
         &'b self,
         i: usize,
         v: &'b [DVec2],
     ) -> impl Iterator<Item = (DVec2, f64, DVec2)> + 'b {
-        self.real(i)
-            .map(move |(j, r, vol)| (r, vol, self.neighbour_velocity(i, j, v)))
-            .chain(
-                self.ghosts_of(i)
-                    .iter()
-                    .map(move |g| (g.offset, self.ghost_volume(g), self.ghost_velocity(g, v))),
-            )
+        let grad_w = &self.terms().grad_w;
+        let p = self.particles;
+        self.pairs(i)
+            .map(move |(k, j)| (grad_w[k], p.volume(j), self.neighbour_velocity(i, j, v)))
+            .chain(self.ghosts_of(i).iter().map(move |g| {
+                (
+                    operators::grad_w(self.kernel, g.offset),
+                    self.ghost_volume(g),
+                    self.ghost_velocity(g, v),
+                )
+            }))
     }
+
+    /// Samples (Laplacian weight of |r_ij|, V_j, v_j) of a velocity field, ghosts included.
+    pub fn velocity_laplacian_weights<'b>(
+        &'b self,
+        i: usize,
+        v: &'b [DVec2],
+    ) -> impl Iterator<Item = (f64, f64, DVec2)> + 'b {
+        let weight = &self.terms().laplacian_weight;
+        let p = self.particles;
+        self.pairs(i)
+            .map(move |(k, j)| (weight[k], p.volume(j), self.neighbour_velocity(i, j, v)))
+            .chain(self.ghosts_of(i).iter().map(move |g| {
+                (
+                    operators::laplacian_weight(self.kernel, g.offset.length()),
+                    self.ghost_volume(g),
+                    self.ghost_velocity(g, v),
+                )
+            }))
+    }
+}
+
+// The operators' sums over samples whose kernel values come with them (from the lists'
+// kernel terms): the same terms added in the same order as in `sph::operators`, so the
+// results are the same to the bit (the test below holds them to it).
+
+/// [`operators::vector_laplacian`] over (w, V_j, f_j).
+fn vector_laplacian(vi: DVec2, samples: impl Iterator<Item = (f64, f64, DVec2)>) -> DVec2 {
+    samples.fold(DVec2::ZERO, |acc, (w, vj, fj)| acc + (vi - fj) * (vj * w))
+}
+
+/// [`operators::divergence`] over (grad_i W_ij, V_j, f_j).
+fn divergence_of(vi: DVec2, samples: impl Iterator<Item = (DVec2, f64, DVec2)>) -> f64 {
+    samples.fold(0.0, |acc, (g, vj, fj)| acc + vj * (fj - vi).dot(g))
+}
+
+/// [`operators::gradient`] over (grad_i W_ij, V_j, f_j).
+fn gradient(fi: f64, samples: impl Iterator<Item = (DVec2, f64, f64)>) -> DVec2 {
+    samples.fold(DVec2::ZERO, |acc, (g, vj, fj)| acc + g * (vj * (fj - fi)))
+}
+
+/// [`operators::vector_gradient`] over (grad_i W_ij, V_j, f_j).
+fn vector_gradient(vi: DVec2, samples: impl Iterator<Item = (DVec2, f64, DVec2)>) -> DMat2 {
+    samples.fold(DMat2::ZERO, |acc, (g, vj, fj)| {
+        let g = g * vj;
+        let dv = fj - vi;
+        acc + DMat2::from_cols(dv * g.x, dv * g.y)
+    })
 }
 
 /// Predictor: v* = v + dt (nu lap v + F) for fluid particles; wall particles keep their
@@ -134,7 +206,7 @@ pub fn viscous(nb: &Neighbourhood, nu: f64, force: DVec2, dt: f64) -> Vec<DVec2>
                 return v[i];
             }
             let lap = if nu > 0.0 {
-                operators::vector_laplacian(nb.kernel, v[i], nb.velocity_samples(i, v))
+                vector_laplacian(v[i], nb.velocity_laplacian_weights(i, v))
             } else {
                 DVec2::ZERO
             };
@@ -153,9 +225,8 @@ pub fn wall_force(nb: &Neighbourhood, force: WallForce) -> Vec<DVec2> {
             if !p.is_fluid(i) {
                 return DVec2::ZERO;
             }
-            nb.real(i)
-                .filter(|(j, _, _)| !p.is_fluid(*j))
-                .map(|(j, r, _)| force.acceleration(r, p.wall_normal[j - p.n_fluid]))
+            nb.wall_neighbours(i)
+                .map(|(j, r)| force.acceleration(r, p.wall_normal[j - p.n_fluid]))
                 .sum()
         })
         .collect()
@@ -191,7 +262,7 @@ pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
         .into_par_iter()
         .map(|i| {
             if p.is_fluid(i) {
-                operators::divergence(nb.kernel, v[i], nb.velocity_samples(i, v))
+                divergence_of(v[i], nb.velocity_gradients(i, v))
             } else {
                 0.0
             }
@@ -208,18 +279,21 @@ pub fn pressure_gradient(
     force: DVec2,
 ) -> Vec<DVec2> {
     let p = nb.particles;
+    let grad_w = &nb.terms().grad_w;
     (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
-            let real = nb.real(i).map(|(j, r, vol)| (r, vol, pressure[j]));
+            let real = nb
+                .pairs(i)
+                .map(|(k, j)| (grad_w[k], p.volume(j), pressure[j]));
             let ghosts = nb.ghosts_of(i).iter().map(|g| {
                 (
-                    g.offset,
+                    operators::grad_w(nb.kernel, g.offset),
                     nb.ghost_volume(g),
                     pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
                 )
             });
-            operators::gradient(nb.kernel, pressure[i], real.chain(ghosts))
+            gradient(pressure[i], real.chain(ghosts))
         })
         .collect()
 }
@@ -288,12 +362,11 @@ pub fn shifting(
         velocity_correction,
     } = params;
     let scale = -coefficient * nb.kernel.h * max_speed * dt;
+    let grad_w = &nb.terms().grad_w;
     let shifted: Vec<(DVec2, DVec2)> = (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
-            let real = nb
-                .real(i)
-                .map(|(_, r, vol)| operators::grad_w(nb.kernel, r) * vol);
+            let real = nb.pairs(i).map(|(k, j)| grad_w[k] * p.volume(j));
             let ghosts = nb
                 .ghosts_of(i)
                 .iter()
@@ -307,9 +380,8 @@ pub fn shifting(
             // that matters; the others cut in towards i.
             // (r, n) of the first wall particle i stands over, among those `facing` admits.
             let first_over = |facing: &dyn Fn(DVec2) -> bool| {
-                nb.real(i)
-                    .filter(|(j, _, _)| !p.is_fluid(*j))
-                    .filter_map(|(j, r, _)| {
+                nb.wall_neighbours(i)
+                    .filter_map(|(j, r)| {
                         let n = p.wall_normal[j - p.n_fluid];
                         let along = r.dot(n);
                         (along > 0.0 && (r - along * n).length() < spacing && facing(n))
@@ -327,7 +399,7 @@ pub fn shifting(
             if !velocity_correction {
                 return (dr, v[i]);
             }
-            let grad_v = operators::vector_gradient(nb.kernel, v[i], nb.velocity_samples(i, v));
+            let grad_v = vector_gradient(v[i], nb.velocity_gradients(i, v));
             (dr, v[i] + grad_v * dr)
         })
         .collect();
@@ -355,12 +427,8 @@ pub fn advection(
     let p = nb.particles;
     // The wall particle among i's neighbours that `r` is judged against, and r - r_w.
     let nearest = |i: usize, r: DVec2| {
-        nb.neighbours
-            .of(i)
-            .iter()
-            .map(|&w| w as usize)
-            .filter(|&w| !p.is_fluid(w))
-            .map(|w| (w, nb.domain.min_image(r - p.position[w])))
+        nb.wall_neighbours(i)
+            .map(|(w, _)| (w, nb.domain.min_image(r - p.position[w])))
             .min_by(|a, b| {
                 let corner = |w: usize| p.wall_corner[w - p.n_fluid];
                 corner(a.0)
