@@ -4,7 +4,6 @@
 use crate::sph::domain::Domain;
 use crate::sph::kernel::Kernel;
 use crate::sph::mbt::within;
-use crate::sph::operators;
 use glam::DVec2;
 use rayon::prelude::*;
 use std::sync::OnceLock;
@@ -156,37 +155,100 @@ impl CellGrid {
     }
 }
 
-/// Neighbour lists as compressed rows: row i holds the particles j != i with
-/// |r_i - r_j| inside the support, sorted by index, each with its minimum-image vector
-/// r_ij = r_i - r_j. A row longer than the capacity is an overflow, as on the GPU.
+/// Neighbour lists: row i holds the particles j != i with |r_i - r_j| inside the support,
+/// sorted by index, each with its minimum-image vector r_ij = r_i - r_j. A row longer than
+/// the capacity is an overflow, as on the GPU. The rows are kept in blocks of `ROWS`, each
+/// built by one work item; `rebuild` refills them in place, so that a step allocates no
+/// memory in proportion to the pairs.
 #[derive(Clone, Debug)]
 pub struct NeighbourLists {
     pub capacity: usize,
-    /// Row i's pairs are `start[i]..start[i + 1]` of `index` and `rij`.
-    start: Vec<usize>,
+    rows: usize,
+    blocks: Vec<Block>,
+    /// The kernel whose terms the blocks hold, once they hold them.
+    kernel: OnceLock<Kernel>,
+    /// Set once every block holds its terms.
+    terms_ready: OnceLock<()>,
+}
+
+/// `ROWS` consecutive rows (fewer in the last block).
+#[derive(Clone, Debug, Default)]
+struct Block {
+    /// Row r of the block is `start[r]..start[r + 1]` of `index`, `rij` and the terms.
+    start: Vec<u32>,
     index: Vec<u32>,
     rij: Vec<DVec2>,
-    /// The kernel's values on every pair, computed on first use.
-    kernel_terms: OnceLock<KernelTerms>,
+    terms: OnceLock<PairTerms>,
 }
 
-/// A kernel's values on every pair of the lists, in the lists' order: each is computed once
-/// a step for every sum that reads it, by the same function the operators call.
-#[derive(Clone, Debug)]
-pub struct KernelTerms {
-    kernel: Kernel,
-    /// [`operators::grad_w`] of r_ij.
-    pub grad_w: Vec<DVec2>,
-    /// [`operators::laplacian_weight`] of |r_ij|.
-    pub laplacian_weight: Vec<f64>,
+/// A kernel's values on a block's pairs, by the functions the operators call.
+#[derive(Clone, Debug, Default)]
+struct PairTerms {
+    grad_w: Vec<DVec2>,
+    laplacian_weight: Vec<f64>,
 }
 
-/// Rows per work item of the search; the items' rows are joined in order, so the lists do
-/// not depend on the thread count.
+impl PairTerms {
+    fn fill(&mut self, kernel: &Kernel, rij: &[DVec2]) {
+        self.grad_w.clear();
+        self.laplacian_weight.clear();
+        for &r in rij {
+            let (g, w) = pair_terms(kernel, r);
+            self.grad_w.push(g);
+            self.laplacian_weight.push(w);
+        }
+    }
+}
+
+/// [`crate::sph::operators::grad_w`] of r_ij and [`crate::sph::operators::laplacian_weight`] of |r_ij|, with W'
+/// evaluated once for both: the same operations as theirs, so the same bits (the test
+/// below holds them to it).
+#[inline]
+fn pair_terms(kernel: &Kernel, rij: DVec2) -> (DVec2, f64) {
+    let r = rij.length();
+    let dw = kernel.dw(r);
+    let grad_w = if r <= 0.0 {
+        DVec2::ZERO
+    } else {
+        rij * (dw / r)
+    };
+    let eta = kernel.softening * kernel.h;
+    (grad_w, 2.0 * dw * r / (r * r + eta * eta))
+}
+
+/// A kernel's values on every pair of the lists, computed once a step for every sum that
+/// reads them.
+#[derive(Clone, Copy, Debug)]
+pub struct KernelTerms<'a> {
+    lists: &'a NeighbourLists,
+}
+
+impl<'a> KernelTerms<'a> {
+    /// [`crate::sph::operators::grad_w`] of row i's r_ij.
+    #[inline]
+    pub fn grad_w(&self, i: usize) -> &'a [DVec2] {
+        let (block, pairs) = self.lists.locate(i);
+        &Self::terms(block).grad_w[pairs]
+    }
+
+    /// [`crate::sph::operators::laplacian_weight`] of row i's |r_ij|.
+    #[inline]
+    pub fn laplacian_weight(&self, i: usize) -> &'a [f64] {
+        let (block, pairs) = self.lists.locate(i);
+        &Self::terms(block).laplacian_weight[pairs]
+    }
+
+    #[inline]
+    fn terms(block: &Block) -> &PairTerms {
+        block
+            .terms
+            .get()
+            .expect("KernelTerms exist once every block holds its terms")
+    }
+}
+
+/// Rows per block: each block is one work item of the search and of the kernel terms.
 const ROWS: usize = 1024;
-
-/// Pairs per work item of the kernel terms.
-const PAIRS: usize = 16384;
 
 /// A particle had more neighbours than the lists hold.
 #[derive(Clone, Debug, PartialEq)]
@@ -212,146 +274,145 @@ impl NeighbourLists {
         (2.0 * std::f64::consts::PI * support_over_dx * support_over_dx).ceil() as usize + 16
     }
 
+    /// Lists of no particles, of rows up to `capacity` long, for `rebuild` to fill.
+    pub fn new(capacity: usize) -> NeighbourLists {
+        NeighbourLists {
+            capacity,
+            rows: 0,
+            blocks: Vec::new(),
+            kernel: OnceLock::new(),
+            terms_ready: OnceLock::new(),
+        }
+    }
+
     pub fn build(
         domain: &Domain,
         support: f64,
         positions: &[DVec2],
         capacity: usize,
     ) -> Result<NeighbourLists, NeighbourOverflow> {
+        let mut lists = NeighbourLists::new(capacity);
+        lists.rebuild(domain, support, positions, None)?;
+        Ok(lists)
+    }
+
+    /// The lists of `positions`, in place of these and in their memory; with `kernel`, its
+    /// terms too, each block's computed while its pairs are in cache.
+    pub fn rebuild(
+        &mut self,
+        domain: &Domain,
+        support: f64,
+        positions: &[DVec2],
+        kernel: Option<&Kernel>,
+    ) -> Result<(), NeighbourOverflow> {
         let grid = CellGrid::build(domain, support, positions);
         let n = positions.len();
-        let chunks: Vec<RowChunk> = (0..n.div_ceil(ROWS))
-            .into_par_iter()
-            .map(|c| {
-                let rows = c * ROWS..((c + 1) * ROWS).min(n);
-                let mut chunk = RowChunk {
-                    len: Vec::with_capacity(rows.len()),
-                    index: Vec::with_capacity(rows.len() * capacity / 2),
-                    rij: Vec::with_capacity(rows.len() * capacity / 2),
-                    overflow: None,
-                };
-                let mut row: Vec<(u32, DVec2)> = Vec::with_capacity(capacity);
-                for i in rows {
+        let capacity = self.capacity;
+        self.rows = n;
+        self.blocks.resize_with(n.div_ceil(ROWS), Block::default);
+        self.kernel = OnceLock::new();
+        self.terms_ready = OnceLock::new();
+        let overflow = self
+            .blocks
+            .par_iter_mut()
+            .enumerate()
+            .filter_map(|(b, block)| {
+                let mut terms = block.terms.take().unwrap_or_default();
+                block.start.clear();
+                block.index.clear();
+                block.rij.clear();
+                block.start.push(0);
+                let mut overflow = None;
+                let mut row: Vec<u32> = Vec::with_capacity(capacity);
+                for i in b * ROWS..((b + 1) * ROWS).min(n) {
                     let p = positions[i];
                     row.clear();
                     grid.for_each_candidate(p, |j| {
-                        let d = domain.min_image(p - positions[j as usize]);
-                        if j as usize != i && within(d, support) {
-                            row.push((j, d));
+                        if j as usize != i
+                            && within(domain.min_image(p - positions[j as usize]), support)
+                        {
+                            row.push(j);
                         }
                     });
-                    if row.len() > capacity && chunk.overflow.is_none() {
-                        chunk.overflow = Some(NeighbourOverflow {
+                    if row.len() > capacity && overflow.is_none() {
+                        overflow = Some(NeighbourOverflow {
                             particle: i,
                             found: row.len(),
                             capacity,
                         });
                     }
-                    row.sort_unstable_by_key(|&(j, _)| j);
-                    chunk.len.push(row.len());
-                    chunk.index.extend(row.iter().map(|&(j, _)| j));
-                    chunk.rij.extend(row.iter().map(|&(_, d)| d));
+                    row.sort_unstable();
+                    block.index.extend_from_slice(&row);
+                    block.rij.extend(
+                        row.iter()
+                            .map(|&j| domain.min_image(p - positions[j as usize])),
+                    );
+                    block.start.push(block.index.len() as u32);
                 }
-                chunk
+                if let Some(k) = kernel {
+                    terms.fill(k, &block.rij);
+                    block.terms.get_or_init(|| terms);
+                }
+                overflow
             })
-            .collect();
-        if let Some(o) = chunks.iter().find_map(|c| c.overflow.clone()) {
-            return Err(o);
+            .min_by_key(|o| o.particle);
+        if let Some(k) = kernel {
+            self.kernel.get_or_init(|| *k);
+            self.terms_ready.get_or_init(|| ());
         }
-        let mut start = Vec::with_capacity(n + 1);
-        start.push(0);
-        for l in chunks.iter().flat_map(|c| &c.len) {
-            start.push(start.last().unwrap() + l);
+        match overflow {
+            Some(o) => Err(o),
+            None => Ok(()),
         }
-        Ok(NeighbourLists {
-            capacity,
-            index: join(chunks.iter().map(|c| &c.index[..]), 0),
-            rij: join(chunks.iter().map(|c| &c.rij[..]), DVec2::ZERO),
-            start,
-            kernel_terms: OnceLock::new(),
-        })
     }
 
     /// Particles the lists have rows for.
     pub fn len(&self) -> usize {
-        self.start.len() - 1
+        self.rows
     }
 
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.rows == 0
     }
 
-    /// Row i's pairs, as a range of the lists' arrays (`rij`, the kernel terms).
+    /// Row i's block and the range of its pairs there.
     #[inline]
-    pub fn pairs(&self, i: usize) -> std::ops::Range<usize> {
-        self.start[i]..self.start[i + 1]
+    fn locate(&self, i: usize) -> (&Block, std::ops::Range<usize>) {
+        let block = &self.blocks[i / ROWS];
+        let r = i % ROWS;
+        (block, block.start[r] as usize..block.start[r + 1] as usize)
     }
 
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
-        &self.index[self.pairs(i)]
+        let (block, pairs) = self.locate(i);
+        &block.index[pairs]
     }
 
-    /// r_ij of every pair, row after row.
-    pub fn rij(&self) -> &[DVec2] {
-        &self.rij
+    /// r_ij of row i's pairs.
+    #[inline]
+    pub fn rij_of(&self, i: usize) -> &[DVec2] {
+        let (block, pairs) = self.locate(i);
+        &block.rij[pairs]
     }
 
-    /// The kernel's values on every pair (computed on the first call). The lists serve
-    /// one kernel: asking with another is a bug.
-    pub fn kernel_terms(&self, kernel: &Kernel) -> &KernelTerms {
-        let terms = self.kernel_terms.get_or_init(|| {
-            let grad_w = self
-                .rij
-                .par_iter()
-                .with_min_len(PAIRS)
-                .map(|r| operators::grad_w(kernel, *r))
-                .collect();
-            let laplacian_weight = self
-                .rij
-                .par_iter()
-                .with_min_len(PAIRS)
-                .map(|r| operators::laplacian_weight(kernel, r.length()))
-                .collect();
-            KernelTerms {
-                kernel: *kernel,
-                grad_w,
-                laplacian_weight,
-            }
-        });
+    /// The kernel's values on every pair (computed on the first call, unless `rebuild`
+    /// computed them). The lists serve one kernel: asking with another is a bug.
+    pub fn kernel_terms(&self, kernel: &Kernel) -> KernelTerms<'_> {
+        let own = self.kernel.get_or_init(|| *kernel);
         assert_eq!(
-            terms.kernel, *kernel,
+            own, kernel,
             "neighbour lists asked for the terms of a second kernel"
         );
-        terms
+        self.terms_ready.get_or_init(|| {
+            self.blocks.par_iter().for_each(|block| {
+                block.terms.get_or_init(|| {
+                    let mut terms = PairTerms::default();
+                    terms.fill(kernel, &block.rij);
+                    terms
+                });
+            })
+        });
+        KernelTerms { lists: self }
     }
-}
-
-/// One work item's rows: their lengths, pairs, and the first overflow among them.
-struct RowChunk {
-    len: Vec<usize>,
-    index: Vec<u32>,
-    rij: Vec<DVec2>,
-    overflow: Option<NeighbourOverflow>,
-}
-
-/// The parts one after the other, copied in parallel.
-fn join<'a, T: Copy + Send + Sync + 'a>(
-    parts: impl Iterator<Item = &'a [T]>,
-    fill: T,
-) -> Vec<T> {
-    let parts: Vec<&[T]> = parts.collect();
-    let mut out = vec![fill; parts.iter().map(|p| p.len()).sum()];
-    let mut rest = &mut out[..];
-    let mut slices = Vec::with_capacity(parts.len());
-    for part in &parts {
-        let (slice, tail) = rest.split_at_mut(part.len());
-        slices.push(slice);
-        rest = tail;
-    }
-    slices
-        .into_par_iter()
-        .zip(parts)
-        .for_each(|(slice, part)| slice.copy_from_slice(part));
-    out
 }

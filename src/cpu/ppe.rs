@@ -112,10 +112,7 @@ pub struct PressureSystem {
 /// thread count.
 const CHUNK: usize = 512;
 
-/// Assembles the PPE for divergence `div` of the predicted velocity. Row i holds the
-/// diagonal and i's neighbours in column order, so the rows' layout is known from the
-/// neighbour lists before any coefficient is computed, and the rows are filled in place,
-/// in parallel.
+/// Assembles the PPE for divergence `div` of the predicted velocity.
 pub fn assemble(
     nb: &Neighbourhood,
     div: &[f64],
@@ -123,20 +120,43 @@ pub fn assemble(
     rho: f64,
     force: DVec2,
 ) -> PressureSystem {
+    assemble_into(nb, div, dt, rho, force, None)
+}
+
+/// [`assemble`] in the memory of an earlier system, `spare`, where there is one. Row i
+/// holds the diagonal and i's neighbours in column order, so the rows' layout is known
+/// from the neighbour lists before any coefficient is computed, and the rows are filled in
+/// place, in parallel.
+pub fn assemble_into(
+    nb: &Neighbourhood,
+    div: &[f64],
+    dt: f64,
+    rho: f64,
+    force: DVec2,
+    spare: Option<PressureSystem>,
+) -> PressureSystem {
     let p = nb.particles;
     let n = p.len();
     let kernel = nb.kernel;
-    let weight = &nb.terms().laplacian_weight;
-    let rij = nb.neighbours.rij();
-    let mut row_ptr = Vec::with_capacity(n + 1);
+    let terms = nb.terms();
+    let (mut row_ptr, mut col, mut val, mut rhs) = match spare {
+        Some(system) => {
+            let (symbolic, val) = system.matrix.matrix.into_parts();
+            let (_, _, row_ptr, _, col) = symbolic.into_parts();
+            (row_ptr, col, val, system.rhs)
+        }
+        None => Default::default(),
+    };
+    row_ptr.clear();
     row_ptr.push(0u32);
     for i in 0..n {
         row_ptr.push(row_ptr[i] + nb.neighbours.of(i).len() as u32 + 1);
     }
     let nnz = row_ptr[n] as usize;
-    let mut col = vec![0u32; nnz];
-    let mut val = vec![0.0f64; nnz];
-    let mut rhs = vec![0.0f64; n];
+    // Every entry is written below, row by row: resizing only adds what is missing.
+    col.resize(nnz, 0);
+    val.resize(nnz, 0.0);
+    rhs.resize(n, 0.0);
     // Each work item's rows as disjoint slices of the arrays.
     let mut items = Vec::with_capacity(n.div_ceil(CHUNK));
     let (mut col_rest, mut val_rest) = (&mut col[..], &mut val[..]);
@@ -148,52 +168,60 @@ pub fn assemble(
         (col_rest, val_rest) = (col_tail, val_tail);
         items.push((rows, cols, vals, rhs_rows));
     }
-    items.into_par_iter().for_each(|(rows, cols, vals, rhs_rows)| {
-        let base = row_ptr[rows.start] as usize;
-        for (i, b_i) in rows.zip(rhs_rows) {
-            let start = row_ptr[i] as usize - base;
-            let end = row_ptr[i + 1] as usize - base;
-            let (cols, row) = (&mut cols[start..end], &mut vals[start..end]);
-            let neighbours = nb.neighbours.of(i);
-            let diag_at = neighbours.partition_point(|&j| (j as usize) < i);
-            cols[..diag_at].copy_from_slice(&neighbours[..diag_at]);
-            cols[diag_at] = i as u32;
-            cols[diag_at + 1..].copy_from_slice(&neighbours[diag_at..]);
-            let vi = p.volume(i);
-            let mut diag = 0.0;
-            let mut b = 0.0;
-            for (k, (pair, j)) in nb.pairs(i).enumerate() {
-                let a = -vi * p.volume(j) * weight[pair];
-                let slot = if k < diag_at { k } else { k + 1 };
-                row[slot] -= a;
-                diag += a;
-                if !p.is_fluid(i) && force != DVec2::ZERO {
-                    // Wall row: the discrete normal derivative equals rho F . n.
-                    let n = p.wall_normal[i - p.n_fluid];
-                    b += a * rho * force.dot(n) * rij[pair].dot(n);
-                }
-            }
-            if p.is_fluid(i) {
-                b -= vi * rho * div[i] / dt;
-                for g in nb.ghosts_of(i) {
-                    let j = g.mother as usize;
-                    let a = -vi * nb.ghost_volume(g) * laplacian_weight(kernel, g.offset.length());
-                    b += a * nb.ghost_pressure_offset(g, rho, force);
-                    if j == i {
-                        // The particle's own mirror: p_i - p_g adds nothing.
-                        continue;
-                    }
-                    let slot = cols
-                        .binary_search(&(j as u32))
-                        .expect("a ghost's mother is a neighbour");
+    items
+        .into_par_iter()
+        .for_each(|(rows, cols, vals, rhs_rows)| {
+            let base = row_ptr[rows.start] as usize;
+            for (i, b_i) in rows.zip(rhs_rows) {
+                let start = row_ptr[i] as usize - base;
+                let end = row_ptr[i + 1] as usize - base;
+                let (cols, row) = (&mut cols[start..end], &mut vals[start..end]);
+                row.fill(0.0);
+                let neighbours = nb.neighbours.of(i);
+                let diag_at = neighbours.partition_point(|&j| (j as usize) < i);
+                cols[..diag_at].copy_from_slice(&neighbours[..diag_at]);
+                cols[diag_at] = i as u32;
+                cols[diag_at + 1..].copy_from_slice(&neighbours[diag_at..]);
+                let vi = p.volume(i);
+                let mut diag = 0.0;
+                let mut b = 0.0;
+                let pairs = neighbours
+                    .iter()
+                    .zip(terms.laplacian_weight(i))
+                    .zip(nb.neighbours.rij_of(i));
+                for (k, ((&j, &w), r)) in pairs.enumerate() {
+                    let a = -vi * p.volume(j as usize) * w;
+                    let slot = if k < diag_at { k } else { k + 1 };
                     row[slot] -= a;
                     diag += a;
+                    if !p.is_fluid(i) && force != DVec2::ZERO {
+                        // Wall row: the discrete normal derivative equals rho F . n.
+                        let n = p.wall_normal[i - p.n_fluid];
+                        b += a * rho * force.dot(n) * r.dot(n);
+                    }
                 }
+                if p.is_fluid(i) {
+                    b -= vi * rho * div[i] / dt;
+                    for g in nb.ghosts_of(i) {
+                        let j = g.mother as usize;
+                        let a =
+                            -vi * nb.ghost_volume(g) * laplacian_weight(kernel, g.offset.length());
+                        b += a * nb.ghost_pressure_offset(g, rho, force);
+                        if j == i {
+                            // The particle's own mirror: p_i - p_g adds nothing.
+                            continue;
+                        }
+                        let slot = cols
+                            .binary_search(&(j as u32))
+                            .expect("a ghost's mother is a neighbour");
+                        row[slot] -= a;
+                        diag += a;
+                    }
+                }
+                row[diag_at] = diag;
+                *b_i = b;
             }
-            row[diag_at] = diag;
-            *b_i = b;
-        }
-    });
+        });
     let symbolic = SymbolicSparseColMat::new_checked(n, n, row_ptr, None, col);
     let matrix = Csr {
         matrix: SparseColMat::new(symbolic, val),

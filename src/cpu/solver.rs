@@ -75,6 +75,10 @@ pub struct CpuSolver {
     fluid_mass: f64,
     /// Per-stage wall-clock times, once `time_every_step` asks for them.
     clock: Option<StageClock>,
+    /// The last step's neighbour lists and pressure system, whose memory the next step's
+    /// reuse.
+    spare_lists: Option<NeighbourLists>,
+    spare_system: Option<ppe::PressureSystem>,
 }
 
 /// Wall-clock milliseconds per stage, summed over the steps timed.
@@ -127,6 +131,8 @@ impl CpuSolver {
             forcing: None,
             fluid_mass,
             clock: None,
+            spare_lists: None,
+            spare_system: None,
         }
     }
 
@@ -162,18 +168,22 @@ impl CpuSolver {
 
     /// The neighbour lists with the kernel's values on their pairs.
     fn neighbour_lists(&self) -> Result<NeighbourLists, StepError> {
-        let nl = NeighbourLists::build(
+        let mut nl = NeighbourLists::new(self.neighbour_capacity);
+        self.rebuild_lists(&mut nl)?;
+        Ok(nl)
+    }
+
+    fn rebuild_lists(&self, nl: &mut NeighbourLists) -> Result<(), StepError> {
+        nl.rebuild(
             &self.scene.domain,
             self.scene.kernel.support(),
             &self.particles.position,
-            self.neighbour_capacity,
+            Some(&self.scene.kernel),
         )
         .map_err(|overflow| StepError::NeighbourOverflow {
             step: self.steps + 1,
             overflow,
-        })?;
-        nl.kernel_terms(&self.scene.kernel);
-        Ok(nl)
+        })
     }
 
     fn ghost_lists(&self, nl: &NeighbourLists) -> GhostLists {
@@ -236,7 +246,12 @@ impl CpuSolver {
                 c.lap(stage);
             }
         };
-        let nl = self.neighbour_lists()?;
+        let mut nl = self
+            .spare_lists
+            .take()
+            .unwrap_or_else(|| NeighbourLists::new(self.neighbour_capacity));
+        self.rebuild_lists(&mut nl)?;
+        let spare_system = self.spare_system.take();
         lap(Stage::Neighbours.name());
         let gl = self.ghost_lists(&nl);
         lap(self.ghost_stage());
@@ -315,7 +330,7 @@ impl CpuSolver {
         }
         let div = stages::divergence(&nb, &v_star);
         lap("divergence");
-        let system = ppe::assemble(&nb, &div, dt, rho, force);
+        let system = ppe::assemble_into(&nb, &div, dt, rho, force, spare_system);
         lap("ppe-assemble");
         let mut pressure = self.particles.pressure.clone();
         // Coarse levels that cannot be built leave the solve to Jacobi alone: the same
@@ -385,6 +400,8 @@ impl CpuSolver {
         self.time += dt;
         self.steps = step;
         self.forcing = forcing;
+        self.spare_lists = Some(nl);
+        self.spare_system = Some(system);
         lap(Stage::Advection.name());
         Ok(StepReport {
             dt,

@@ -46,17 +46,11 @@ impl<'a> Neighbourhood<'a> {
     #[inline]
     pub fn real(&self, i: usize) -> impl Iterator<Item = (usize, DVec2, f64)> + '_ {
         let p = self.particles;
-        let rij = self.neighbours.rij();
-        self.pairs(i).map(move |(k, j)| (j, rij[k], p.volume(j)))
-    }
-
-    /// Real neighbours of i as (k, j): k the pair's index in the lists' arrays.
-    #[inline]
-    pub fn pairs(&self, i: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
         self.neighbours
-            .pairs(i)
-            .zip(self.neighbours.of(i))
-            .map(|(k, &j)| (k, j as usize))
+            .of(i)
+            .iter()
+            .zip(self.neighbours.rij_of(i))
+            .map(move |(&j, &r)| (j as usize, r, p.volume(j as usize)))
     }
 
     /// The wall particles among i's real neighbours, as (j, r_ij), in index order. They
@@ -65,15 +59,14 @@ impl<'a> Neighbourhood<'a> {
     pub fn wall_neighbours(&self, i: usize) -> impl Iterator<Item = (usize, DVec2)> + '_ {
         let row = self.neighbours.of(i);
         let first_wall = row.partition_point(|&j| (j as usize) < self.particles.n_fluid);
-        let rij = &self.neighbours.rij()[self.neighbours.pairs(i)];
         row[first_wall..]
             .iter()
-            .zip(&rij[first_wall..])
+            .zip(&self.neighbours.rij_of(i)[first_wall..])
             .map(|(&j, &r)| (j as usize, r))
     }
 
     /// The kernel's values on the pairs of the lists.
-    pub fn terms(&self) -> &'a KernelTerms {
+    pub fn terms(&self) -> KernelTerms<'a> {
         self.neighbours.kernel_terms(self.kernel)
     }
 
@@ -131,11 +124,17 @@ impl<'a> Neighbourhood<'a> {
         &'b self,
         i: usize,
         v: &'b [DVec2],
+        terms: KernelTerms<'b>,
     ) -> impl Iterator<Item = (DVec2, f64, DVec2)> + 'b {
-        let grad_w = &self.terms().grad_w;
         let p = self.particles;
-        self.pairs(i)
-            .map(move |(k, j)| (grad_w[k], p.volume(j), self.neighbour_velocity(i, j, v)))
+        self.neighbours
+            .of(i)
+            .iter()
+            .zip(terms.grad_w(i))
+            .map(move |(&j, &g)| {
+                let j = j as usize;
+                (g, p.volume(j), self.neighbour_velocity(i, j, v))
+            })
             .chain(self.ghosts_of(i).iter().map(move |g| {
                 (
                     operators::grad_w(self.kernel, g.offset),
@@ -150,11 +149,17 @@ impl<'a> Neighbourhood<'a> {
         &'b self,
         i: usize,
         v: &'b [DVec2],
+        terms: KernelTerms<'b>,
     ) -> impl Iterator<Item = (f64, f64, DVec2)> + 'b {
-        let weight = &self.terms().laplacian_weight;
         let p = self.particles;
-        self.pairs(i)
-            .map(move |(k, j)| (weight[k], p.volume(j), self.neighbour_velocity(i, j, v)))
+        self.neighbours
+            .of(i)
+            .iter()
+            .zip(terms.laplacian_weight(i))
+            .map(move |(&j, &w)| {
+                let j = j as usize;
+                (w, p.volume(j), self.neighbour_velocity(i, j, v))
+            })
             .chain(self.ghosts_of(i).iter().map(move |g| {
                 (
                     operators::laplacian_weight(self.kernel, g.offset.length()),
@@ -199,6 +204,7 @@ fn vector_gradient(vi: DVec2, samples: impl Iterator<Item = (DVec2, f64, DVec2)>
 pub fn viscous(nb: &Neighbourhood, nu: f64, force: DVec2, dt: f64) -> Vec<DVec2> {
     let p = nb.particles;
     let v = &p.velocity;
+    let terms = nb.terms();
     (0..p.len())
         .into_par_iter()
         .map(|i| {
@@ -206,7 +212,7 @@ pub fn viscous(nb: &Neighbourhood, nu: f64, force: DVec2, dt: f64) -> Vec<DVec2>
                 return v[i];
             }
             let lap = if nu > 0.0 {
-                vector_laplacian(v[i], nb.velocity_laplacian_weights(i, v))
+                vector_laplacian(v[i], nb.velocity_laplacian_weights(i, v, terms))
             } else {
                 DVec2::ZERO
             };
@@ -258,11 +264,12 @@ pub fn fringe_force(p: &Particles, fringe: Fringe) -> f64 {
 /// div v at every fluid particle (zero at wall particles).
 pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
     let p = nb.particles;
+    let terms = nb.terms();
     (0..p.len())
         .into_par_iter()
         .map(|i| {
             if p.is_fluid(i) {
-                divergence_of(v[i], nb.velocity_gradients(i, v))
+                divergence_of(v[i], nb.velocity_gradients(i, v, terms))
             } else {
                 0.0
             }
@@ -279,13 +286,19 @@ pub fn pressure_gradient(
     force: DVec2,
 ) -> Vec<DVec2> {
     let p = nb.particles;
-    let grad_w = &nb.terms().grad_w;
+    let terms = nb.terms();
     (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
             let real = nb
-                .pairs(i)
-                .map(|(k, j)| (grad_w[k], p.volume(j), pressure[j]));
+                .neighbours
+                .of(i)
+                .iter()
+                .zip(terms.grad_w(i))
+                .map(|(&j, &g)| {
+                    let j = j as usize;
+                    (g, p.volume(j), pressure[j])
+                });
             let ghosts = nb.ghosts_of(i).iter().map(|g| {
                 (
                     operators::grad_w(nb.kernel, g.offset),
@@ -362,11 +375,16 @@ pub fn shifting(
         velocity_correction,
     } = params;
     let scale = -coefficient * nb.kernel.h * max_speed * dt;
-    let grad_w = &nb.terms().grad_w;
+    let terms = nb.terms();
     let shifted: Vec<(DVec2, DVec2)> = (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
-            let real = nb.pairs(i).map(|(k, j)| grad_w[k] * p.volume(j));
+            let real = nb
+                .neighbours
+                .of(i)
+                .iter()
+                .zip(terms.grad_w(i))
+                .map(|(&j, &g)| g * p.volume(j as usize));
             let ghosts = nb
                 .ghosts_of(i)
                 .iter()
@@ -399,7 +417,7 @@ pub fn shifting(
             if !velocity_correction {
                 return (dr, v[i]);
             }
-            let grad_v = vector_gradient(v[i], nb.velocity_gradients(i, v));
+            let grad_v = vector_gradient(v[i], nb.velocity_gradients(i, v, terms));
             (dr, v[i] + grad_v * dr)
         })
         .collect();
