@@ -190,13 +190,14 @@ struct PairTerms {
 
 impl PairTerms {
     fn fill(&mut self, kernel: &Kernel, rij: &[DVec2]) {
-        self.grad_w.clear();
-        self.laplacian_weight.clear();
-        for &r in rij {
-            let (g, w) = pair_terms(kernel, r);
-            self.grad_w.push(g);
-            self.laplacian_weight.push(w);
-        }
+        let mut terms = (
+            std::mem::take(&mut self.grad_w),
+            std::mem::take(&mut self.laplacian_weight),
+        );
+        terms.0.clear();
+        terms.1.clear();
+        terms.extend(rij.iter().map(|r| pair_terms(kernel, *r)));
+        (self.grad_w, self.laplacian_weight) = terms;
     }
 }
 
@@ -324,16 +325,23 @@ impl NeighbourLists {
                 block.start.push(0);
                 let mut overflow = None;
                 let mut row: Vec<u32> = Vec::with_capacity(capacity);
+                // The candidates of the last cell, gathered once for the run of particles
+                // in it (neighbours in the index order share cells).
+                let mut cell = usize::MAX;
+                let mut candidates: Vec<(u32, DVec2)> = Vec::with_capacity(4 * capacity);
                 for i in b * ROWS..((b + 1) * ROWS).min(n) {
                     let p = positions[i];
+                    if grid.key(p) != cell {
+                        cell = grid.key(p);
+                        candidates.clear();
+                        grid.for_each_candidate(p, |j| candidates.push((j, positions[j as usize])));
+                    }
                     row.clear();
-                    grid.for_each_candidate(p, |j| {
-                        if j as usize != i
-                            && within(domain.min_image(p - positions[j as usize]), support)
-                        {
+                    for &(j, q) in &candidates {
+                        if within(domain.min_image(p - q), support) && j as usize != i {
                             row.push(j);
                         }
-                    });
+                    }
                     if row.len() > capacity && overflow.is_none() {
                         overflow = Some(NeighbourOverflow {
                             particle: i,
@@ -414,5 +422,108 @@ impl NeighbourLists {
             })
         });
         KernelTerms { lists: self }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::kernel::KernelKind;
+
+    fn bits(v: DVec2) -> [u64; 2] {
+        [v.x.to_bits(), v.y.to_bits()]
+    }
+
+    #[test]
+    fn pair_terms_are_the_operators_values() {
+        for kind in KernelKind::ALL {
+            for softening in [0.0, 0.01, 0.1] {
+                let k = Kernel::new(kind, 0.013).with_softening(softening);
+                let s = k.support();
+                for r in [
+                    DVec2::ZERO,
+                    DVec2::new(0.0, -0.3 * s),
+                    DVec2::new(1e-9, 2e-9),
+                    DVec2::new(0.21 * s, -0.37 * s),
+                    DVec2::new(-0.5 * s, 0.5 * s),
+                    DVec2::new(0.999 * s, 0.0),
+                    DVec2::new(s, 0.0),
+                    DVec2::new(-1.3 * s, 0.2 * s),
+                ] {
+                    let (g, w) = pair_terms(&k, r);
+                    assert_eq!(bits(g), bits(crate::sph::operators::grad_w(&k, r)));
+                    assert_eq!(
+                        w.to_bits(),
+                        crate::sph::operators::laplacian_weight(&k, r.length()).to_bits()
+                    );
+                }
+            }
+        }
+    }
+
+    /// `n` points in the domain from a 64-bit LCG.
+    fn points(n: usize, domain: &Domain, seed: u64) -> Vec<DVec2> {
+        let mut state = seed;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| domain.min + DVec2::new(uniform(), uniform()) * domain.size())
+            .collect()
+    }
+
+    #[test]
+    fn lists_rebuilt_in_place_equal_fresh_ones() {
+        let domain = Domain {
+            min: DVec2::new(-0.3, 0.1),
+            max: DVec2::new(0.7, 0.6),
+            periodic: [true, false],
+        };
+        let kernel = Kernel::new(KernelKind::QuinticSpline, 0.02);
+        let support = kernel.support();
+        let mut lists = NeighbourLists::build(&domain, support, &points(3000, &domain, 1), 128)
+            .expect("capacity");
+        lists.kernel_terms(&kernel);
+        // More rows than blocks held, then fewer, with and without the terms.
+        for (n, seed, with_terms) in [(5000, 2, true), (1200, 3, false), (2600, 4, true)] {
+            let p = points(n, &domain, seed);
+            lists
+                .rebuild(&domain, support, &p, with_terms.then_some(&kernel))
+                .expect("capacity");
+            let fresh = NeighbourLists::build(&domain, support, &p, 128).expect("capacity");
+            let (a, b) = (lists.kernel_terms(&kernel), fresh.kernel_terms(&kernel));
+            assert_eq!(lists.len(), n);
+            for i in 0..n {
+                assert_eq!(lists.of(i), fresh.of(i), "row {i}");
+                let rows = [
+                    (lists.rij_of(i), fresh.rij_of(i)),
+                    (a.grad_w(i), b.grad_w(i)),
+                ];
+                for (x, y) in rows {
+                    assert!(
+                        x.iter().zip(y).all(|(x, y)| bits(*x) == bits(*y)),
+                        "row {i}"
+                    );
+                }
+                let (x, y) = (a.laplacian_weight(i), b.laplacian_weight(i));
+                assert!(x.iter().zip(y).all(|(x, y)| x.to_bits() == y.to_bits()));
+            }
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "a second kernel")]
+    fn lists_serve_one_kernel() {
+        let domain = Domain {
+            min: DVec2::ZERO,
+            max: DVec2::ONE,
+            periodic: [false; 2],
+        };
+        let lists = NeighbourLists::build(&domain, 0.1, &points(50, &domain, 5), 64).unwrap();
+        lists.kernel_terms(&Kernel::new(KernelKind::QuinticSpline, 0.033));
+        lists.kernel_terms(&Kernel::new(KernelKind::CubicSpline, 0.05));
     }
 }

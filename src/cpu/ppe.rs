@@ -55,15 +55,51 @@ impl Csr {
     }
 
     pub fn diagonal(&self) -> Vec<f64> {
-        (0..self.n()).map(|i| self.get(i, i)).collect()
+        (0..self.n())
+            .into_par_iter()
+            .with_min_len(DOT_CHUNK)
+            .map(|i| self.get(i, i))
+            .collect()
     }
 
     /// y = A x, rows in parallel (each row summed in a fixed order).
     pub fn matvec(&self, x: &[f64], y: &mut [f64]) {
-        y.par_iter_mut()
-            .with_min_len(DOT_CHUNK)
+        y.par_chunks_mut(DOT_CHUNK)
             .enumerate()
-            .for_each(|(i, yi)| *yi = self.row_dot(i, x));
+            .for_each(|(c, yc)| self.rows_dot(c * DOT_CHUNK, x, yc));
+    }
+
+    /// Rows `first..first + y.len()` of A times x into y, two rows at a time: each row's
+    /// sum is [`Csr::row_dot`]'s, added in column order, and the two chains of additions
+    /// overlap in the pipeline.
+    fn rows_dot(&self, first: usize, x: &[f64], y: &mut [f64]) {
+        let (ptr, col, val) = (self.row_ptr(), self.col(), self.val());
+        let last_row = first + y.len().max(1) - 1;
+        let mut pairs = y.chunks_exact_mut(2);
+        for (k, out) in (&mut pairs).enumerate() {
+            let i = first + 2 * k;
+            let (a, b, c) = (ptr[i] as usize, ptr[i + 1] as usize, ptr[i + 2] as usize);
+            let (col_a, val_a) = (&col[a..b], &val[a..b]);
+            let (col_b, val_b) = (&col[b..c], &val[b..c]);
+            let common = col_a.len().min(col_b.len());
+            // -0.0, where f64's Sum starts.
+            let (mut sum_a, mut sum_b) = (-0.0, -0.0);
+            for t in 0..common {
+                sum_a += val_a[t] * x[col_a[t] as usize];
+                sum_b += val_b[t] * x[col_b[t] as usize];
+            }
+            for t in common..col_a.len() {
+                sum_a += val_a[t] * x[col_a[t] as usize];
+            }
+            for t in common..col_b.len() {
+                sum_b += val_b[t] * x[col_b[t] as usize];
+            }
+            out[0] = sum_a;
+            out[1] = sum_b;
+        }
+        if let [last] = pairs.into_remainder() {
+            *last = self.row_dot(last_row, x);
+        }
     }
 
     /// Row i's columns and values, in column order.
@@ -551,7 +587,7 @@ pub fn pcg_preconditioned(
     let mut r = vec![0.0; n];
     a.matvec(x, &mut r);
     r.par_iter_mut().zip(&b).for_each(|(ri, bi)| *ri = bi - *ri);
-    let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
+    let mut z: Vec<f64> = r.par_iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
     match preconditioning {
         Preconditioning::Jacobi => {}
         Preconditioning::TwoLevel(c) => c.add_to(&r, &mut z),
@@ -570,11 +606,10 @@ pub fn pcg_preconditioned(
             .enumerate()
             .map(|(c, qc)| {
                 let base = c * DOT_CHUNK;
+                a.rows_dot(base, &d, qc);
                 let mut sum = 0.0;
-                for (k, qi) in qc.iter_mut().enumerate() {
-                    let i = base + k;
-                    *qi = a.row_dot(i, &d);
-                    sum += d[i] * *qi;
+                for (k, qi) in qc.iter().enumerate() {
+                    sum += d[base + k] * *qi;
                 }
                 sum
             })

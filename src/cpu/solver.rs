@@ -14,6 +14,7 @@ use crate::sph::drive::FlowDrive;
 use crate::sph::wall_force::WallForce;
 use crate::state::SolverState;
 use glam::DVec2;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// What one step did.
@@ -152,11 +153,7 @@ impl CpuSolver {
     }
 
     fn max_speed(&self) -> f64 {
-        self.particles
-            .velocity
-            .iter()
-            .map(|v| v.length())
-            .fold(0.0, f64::max)
+        max_speed(&self.particles.velocity)
     }
 
     /// The neighbour lists and ghosts of the current state (stages 1-2).
@@ -277,7 +274,9 @@ impl CpuSolver {
         };
         let nb = Neighbourhood::of(self, &nl, &gl);
         let limit = s.blow_up_speed;
-        let finite = |v: &[DVec2], stage: &'static str| match v.iter().position(|x| !x.is_finite())
+        let finite = |v: &[DVec2], stage: &'static str| match v
+            .par_iter()
+            .position_first(|x| !x.is_finite())
         {
             Some(particle) => Err(StepError::NonFinite {
                 step,
@@ -289,7 +288,7 @@ impl CpuSolver {
         // Velocities: finite and below the blow-up guard's speed.
         let check = |v: &[DVec2], stage: &'static str| {
             finite(v, stage)?;
-            match v.iter().position(|x| x.length() > limit) {
+            match v.par_iter().position_first(|x| x.length() > limit) {
                 Some(particle) => Err(StepError::BlowUp {
                     step,
                     particle,
@@ -370,7 +369,7 @@ impl CpuSolver {
             s.tolerance,
             s.max_iterations,
         );
-        if let Some(particle) = pressure.iter().position(|x| !x.is_finite()) {
+        if let Some(particle) = pressure.par_iter().position_first(|x| !x.is_finite()) {
             return Err(StepError::NonFinite {
                 step,
                 particle,
@@ -382,7 +381,7 @@ impl CpuSolver {
         check(&v, "projection")?;
         lap(Stage::Projection.name());
         let shift = if self.plan.has(Stage::Shifting) {
-            let max_speed = v.iter().map(|x| x.length()).fold(0.0, f64::max);
+            let max_speed = max_speed(&v);
             let shift = stages::shifting(&nb, &mut v, stages::ShiftParams::of(s), max_speed, dt);
             lap(Stage::Shifting.name());
             shift
@@ -410,4 +409,9 @@ impl CpuSolver {
             coarse_fallback,
         })
     }
+}
+
+/// The largest |v|: a maximum, so the same whatever order the threads take.
+fn max_speed(v: &[DVec2]) -> f64 {
+    v.par_iter().map(|x| x.length()).reduce(|| 0.0, f64::max)
 }

@@ -285,30 +285,39 @@ pub fn pressure_gradient(
     rho: f64,
     force: DVec2,
 ) -> Vec<DVec2> {
-    let p = nb.particles;
     let terms = nb.terms();
-    (0..p.n_fluid)
+    (0..nb.particles.n_fluid)
         .into_par_iter()
-        .map(|i| {
-            let real = nb
-                .neighbours
-                .of(i)
-                .iter()
-                .zip(terms.grad_w(i))
-                .map(|(&j, &g)| {
-                    let j = j as usize;
-                    (g, p.volume(j), pressure[j])
-                });
-            let ghosts = nb.ghosts_of(i).iter().map(|g| {
-                (
-                    operators::grad_w(nb.kernel, g.offset),
-                    nb.ghost_volume(g),
-                    pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
-                )
-            });
-            gradient(pressure[i], real.chain(ghosts))
-        })
+        .map(|i| pressure_gradient_at(nb, terms, i, pressure, rho, force))
         .collect()
+}
+
+fn pressure_gradient_at(
+    nb: &Neighbourhood,
+    terms: KernelTerms,
+    i: usize,
+    pressure: &[f64],
+    rho: f64,
+    force: DVec2,
+) -> DVec2 {
+    let p = nb.particles;
+    let real = nb
+        .neighbours
+        .of(i)
+        .iter()
+        .zip(terms.grad_w(i))
+        .map(|(&j, &g)| {
+            let j = j as usize;
+            (g, p.volume(j), pressure[j])
+        });
+    let ghosts = nb.ghosts_of(i).iter().map(|g| {
+        (
+            operators::grad_w(nb.kernel, g.offset),
+            nb.ghost_volume(g),
+            pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
+        )
+    });
+    gradient(pressure[i], real.chain(ghosts))
 }
 
 /// Projection: v = v* - dt grad p / rho at fluid particles (wall particles keep their
@@ -321,12 +330,19 @@ pub fn projection(
     force: DVec2,
     dt: f64,
 ) -> Vec<DVec2> {
-    let grad_p = pressure_gradient(nb, pressure, rho, force);
-    let mut v = v_star.to_vec();
-    for (vi, g) in v.iter_mut().zip(&grad_p) {
-        *vi -= dt / rho * *g;
-    }
-    v
+    let terms = nb.terms();
+    let n_fluid = nb.particles.n_fluid;
+    v_star
+        .par_iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            if i < n_fluid {
+                v - dt / rho * pressure_gradient_at(nb, terms, i, pressure, rho, force)
+            } else {
+                v
+            }
+        })
+        .collect()
 }
 
 /// The shifting stage's settings (the shader's uniform of the same name).
@@ -421,14 +437,11 @@ pub fn shifting(
             (dr, v[i] + grad_v * dr)
         })
         .collect();
-    shifted
-        .into_iter()
-        .enumerate()
-        .map(|(i, (dr, vi))| {
-            v[i] = vi;
-            dr
-        })
-        .collect()
+    v[..p.n_fluid]
+        .par_iter_mut()
+        .zip(&shifted)
+        .for_each(|(vi, s)| *vi = s.1);
+    shifted.par_iter().map(|s| s.0).collect()
 }
 
 /// Advection r += dt v + dr with the wall-crossing guard: a fluid particle that ends up
@@ -456,11 +469,14 @@ pub fn advection(
             })
     };
     let behind = |w: usize, d: DVec2| d.dot(p.wall_normal[w - p.n_fluid]);
-    let moved: Vec<(DVec2, DVec2, bool)> = (0..p.n_fluid)
-        .into_par_iter()
-        .map(|i| {
-            let mut r = p.position[i] + dt * v[i] + shift.get(i).copied().unwrap_or(DVec2::ZERO);
-            let mut vi = v[i];
+    let mut position = p.position.clone();
+    let crossings = position[..p.n_fluid]
+        .par_iter_mut()
+        .zip(&mut v[..p.n_fluid])
+        .enumerate()
+        .filter_map(|(i, (r_out, v_out))| {
+            let mut r = p.position[i] + dt * *v_out + shift.get(i).copied().unwrap_or(DVec2::ZERO);
+            let mut vi = *v_out;
             let mut crossed = false;
             if let Some((w, d)) = nearest(i, r) {
                 let s = behind(w, d);
@@ -475,17 +491,100 @@ pub fn advection(
                     }
                 }
             }
-            (nb.domain.wrap(r), vi, crossed)
+            *r_out = nb.domain.wrap(r);
+            *v_out = vi;
+            crossed.then_some(i)
         })
         .collect();
-    let mut position = p.position.clone();
-    let mut crossings = Vec::new();
-    for (i, (r, vi, crossed)) in moved.into_iter().enumerate() {
-        position[i] = r;
-        v[i] = vi;
-        if crossed {
-            crossings.push(i);
-        }
-    }
     (position, crossings)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpu::CpuSolver;
+    use crate::scene::Scene;
+
+    /// The cavity after a few steps, under a body force: particles off the lattice, ghosts
+    /// of every kind, a hydrostatic ghost pressure.
+    fn seeded() -> CpuSolver {
+        let overrides = [
+            "resolution.particles=25".to_string(),
+            "fluid.body_force=[1e-6, -2e-6]".to_string(),
+        ];
+        let scene = Scene::open(std::path::Path::new("cavity-re100"), &overrides).unwrap();
+        let mut solver = CpuSolver::new(scene);
+        for _ in 0..5 {
+            solver.step().unwrap();
+        }
+        solver
+    }
+
+    fn bits(v: DVec2) -> [u64; 2] {
+        [v.x.to_bits(), v.y.to_bits()]
+    }
+
+    #[test]
+    fn sums_over_kernel_terms_equal_the_operators_to_the_bit() {
+        let solver = seeded();
+        let (nl, gl) = solver.neighbourhood().unwrap();
+        let nb = Neighbourhood::of(&solver, &nl, &gl);
+        let (p, k, terms) = (nb.particles, nb.kernel, nb.terms());
+        let (v, pressure) = (&p.velocity, &p.pressure);
+        // The operators' own samples: r_ij, from which they evaluate the kernel.
+        let samples = |i: usize| {
+            nb.real(i)
+                .map(move |(j, r, vol)| (r, vol, nb.neighbour_velocity(i, j, v)))
+                .chain(
+                    nb.ghosts_of(i)
+                        .iter()
+                        .map(move |g| (g.offset, nb.ghost_volume(g), nb.ghost_velocity(g, v))),
+                )
+        };
+        let mut ghosts = 0;
+        for i in 0..p.n_fluid {
+            ghosts += nb.ghosts_of(i).len();
+            let lap = vector_laplacian(v[i], nb.velocity_laplacian_weights(i, v, terms));
+            assert_eq!(
+                bits(lap),
+                bits(operators::vector_laplacian(k, v[i], samples(i)))
+            );
+            let div = divergence_of(v[i], nb.velocity_gradients(i, v, terms));
+            assert_eq!(
+                div.to_bits(),
+                operators::divergence(k, v[i], samples(i)).to_bits()
+            );
+            let grad_v = vector_gradient(v[i], nb.velocity_gradients(i, v, terms));
+            let want = operators::vector_gradient(k, v[i], samples(i));
+            assert_eq!(bits(grad_v.x_axis), bits(want.x_axis));
+            assert_eq!(bits(grad_v.y_axis), bits(want.y_axis));
+            let ghost_pressure = |g: &Ghost| {
+                pressure[g.mother as usize] + nb.ghost_pressure_offset(g, 1000.0, solver.force)
+            };
+            let real = nb.real(i).map(|(j, r, vol)| (r, vol, pressure[j]));
+            let mirrored = nb
+                .ghosts_of(i)
+                .iter()
+                .map(|g| (g.offset, nb.ghost_volume(g), ghost_pressure(g)));
+            let want = operators::gradient(k, pressure[i], real.chain(mirrored));
+            let real = nb
+                .neighbours
+                .of(i)
+                .iter()
+                .zip(terms.grad_w(i))
+                .map(|(&j, &g)| (g, p.volume(j as usize), pressure[j as usize]));
+            let mirrored = nb.ghosts_of(i).iter().map(|g| {
+                (
+                    operators::grad_w(k, g.offset),
+                    nb.ghost_volume(g),
+                    ghost_pressure(g),
+                )
+            });
+            assert_eq!(
+                bits(gradient(pressure[i], real.chain(mirrored))),
+                bits(want)
+            );
+        }
+        assert!(ghosts > 0, "the seeded state has ghosts");
+    }
 }
