@@ -482,7 +482,7 @@ mod tests {
             max: DVec2::new(0.7, 0.6),
             periodic: [true, false],
         };
-        let kernel = Kernel::new(KernelKind::QuinticSpline, 0.02);
+        let kernel = Kernel::new(KernelKind::QuinticSpline, 0.01);
         let support = kernel.support();
         let mut lists = NeighbourLists::build(&domain, support, &points(3000, &domain, 1), 128)
             .expect("capacity");

@@ -415,3 +415,42 @@ impl CpuSolver {
 fn max_speed(v: &[DVec2]) -> f64 {
     v.par_iter().map(|x| x.length()).reduce(|| 0.0, f64::max)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stage_times_are_kept_only_when_asked_for_in_step_order() {
+        let overrides = [
+            "resolution.particles=21".to_string(),
+            "solver.preconditioner=\"multigrid\"".to_string(),
+        ];
+        let scene = Scene::open(std::path::Path::new("cavity-re100"), &overrides).unwrap();
+        let mut solver = CpuSolver::new(scene);
+        solver.step().unwrap();
+        assert!(solver.stage_times_ms().is_empty());
+        solver.time_every_step();
+        solver.step().unwrap();
+        solver.step().unwrap();
+        let times = solver.stage_times_ms();
+        let names: Vec<&str> = times.iter().map(|(name, _)| name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "neighbours",
+                "mbt-ghosts",
+                "time-step",
+                "viscous",
+                "divergence",
+                "ppe-assemble",
+                "multigrid-setup",
+                "pressure-solve",
+                "projection",
+                "shifting",
+                "advection"
+            ]
+        );
+        assert!(times.iter().all(|(_, ms)| ms.is_finite() && *ms >= 0.0));
+    }
+}
