@@ -55,15 +55,51 @@ impl Csr {
     }
 
     pub fn diagonal(&self) -> Vec<f64> {
-        (0..self.n()).map(|i| self.get(i, i)).collect()
+        (0..self.n())
+            .into_par_iter()
+            .with_min_len(DOT_CHUNK)
+            .map(|i| self.get(i, i))
+            .collect()
     }
 
     /// y = A x, rows in parallel (each row summed in a fixed order).
     pub fn matvec(&self, x: &[f64], y: &mut [f64]) {
-        y.par_iter_mut()
-            .with_min_len(DOT_CHUNK)
+        y.par_chunks_mut(DOT_CHUNK)
             .enumerate()
-            .for_each(|(i, yi)| *yi = self.row_dot(i, x));
+            .for_each(|(c, yc)| self.rows_dot(c * DOT_CHUNK, x, yc));
+    }
+
+    /// Rows `first..first + y.len()` of A times x into y, two rows at a time: each row's
+    /// sum is [`Csr::row_dot`]'s, added in column order, and the two chains of additions
+    /// overlap in the pipeline.
+    fn rows_dot(&self, first: usize, x: &[f64], y: &mut [f64]) {
+        let (ptr, col, val) = (self.row_ptr(), self.col(), self.val());
+        let last_row = first + y.len().max(1) - 1;
+        let mut pairs = y.chunks_exact_mut(2);
+        for (k, out) in (&mut pairs).enumerate() {
+            let i = first + 2 * k;
+            let (a, b, c) = (ptr[i] as usize, ptr[i + 1] as usize, ptr[i + 2] as usize);
+            let (col_a, val_a) = (&col[a..b], &val[a..b]);
+            let (col_b, val_b) = (&col[b..c], &val[b..c]);
+            let common = col_a.len().min(col_b.len());
+            // -0.0, where f64's Sum starts.
+            let (mut sum_a, mut sum_b) = (-0.0, -0.0);
+            for t in 0..common {
+                sum_a += val_a[t] * x[col_a[t] as usize];
+                sum_b += val_b[t] * x[col_b[t] as usize];
+            }
+            for t in common..col_a.len() {
+                sum_a += val_a[t] * x[col_a[t] as usize];
+            }
+            for t in common..col_b.len() {
+                sum_b += val_b[t] * x[col_b[t] as usize];
+            }
+            out[0] = sum_a;
+            out[1] = sum_b;
+        }
+        if let [last] = pairs.into_remainder() {
+            *last = self.row_dot(last_row, x);
+        }
     }
 
     /// Row i's columns and values, in column order.
@@ -112,9 +148,6 @@ pub struct PressureSystem {
 /// thread count.
 const CHUNK: usize = 512;
 
-/// One chunk of assembled rows: row lengths, columns, values, right-hand sides.
-type RowChunk = (Vec<usize>, Vec<u32>, Vec<f64>, Vec<f64>);
-
 /// Assembles the PPE for divergence `div` of the predicted velocity.
 pub fn assemble(
     nb: &Neighbourhood,
@@ -123,36 +156,77 @@ pub fn assemble(
     rho: f64,
     force: DVec2,
 ) -> PressureSystem {
+    assemble_into(nb, div, dt, rho, force, None)
+}
+
+/// [`assemble`] in the memory of an earlier system, `spare`, where there is one. Row i
+/// holds the diagonal and i's neighbours in column order, so the rows' layout is known
+/// from the neighbour lists before any coefficient is computed, and the rows are filled in
+/// place, in parallel.
+pub fn assemble_into(
+    nb: &Neighbourhood,
+    div: &[f64],
+    dt: f64,
+    rho: f64,
+    force: DVec2,
+    spare: Option<PressureSystem>,
+) -> PressureSystem {
     let p = nb.particles;
     let n = p.len();
     let kernel = nb.kernel;
-    let coupling = |vi: f64, vj: f64, r: DVec2| -vi * vj * laplacian_weight(kernel, r.length());
-    let chunks: Vec<RowChunk> = (0..n.div_ceil(CHUNK))
+    let terms = nb.terms();
+    let (mut row_ptr, mut col, mut val, mut rhs) = match spare {
+        Some(system) => {
+            let (symbolic, val) = system.matrix.matrix.into_parts();
+            let (_, _, row_ptr, _, col) = symbolic.into_parts();
+            (row_ptr, col, val, system.rhs)
+        }
+        None => Default::default(),
+    };
+    row_ptr.clear();
+    row_ptr.push(0u32);
+    for i in 0..n {
+        row_ptr.push(row_ptr[i] + nb.neighbours.of(i).len() as u32 + 1);
+    }
+    let nnz = row_ptr[n] as usize;
+    // Every entry is written below, row by row: resizing only adds what is missing.
+    col.resize(nnz, 0);
+    val.resize(nnz, 0.0);
+    rhs.resize(n, 0.0);
+    // Each work item's rows as disjoint slices of the arrays.
+    let mut items = Vec::with_capacity(n.div_ceil(CHUNK));
+    let (mut col_rest, mut val_rest) = (&mut col[..], &mut val[..]);
+    for (c, rhs_rows) in rhs.chunks_mut(CHUNK).enumerate() {
+        let rows = c * CHUNK..c * CHUNK + rhs_rows.len();
+        let len = (row_ptr[rows.end] - row_ptr[rows.start]) as usize;
+        let (cols, col_tail) = col_rest.split_at_mut(len);
+        let (vals, val_tail) = val_rest.split_at_mut(len);
+        (col_rest, val_rest) = (col_tail, val_tail);
+        items.push((rows, cols, vals, rhs_rows));
+    }
+    items
         .into_par_iter()
-        .map(|c| {
-            let rows = c * CHUNK..((c + 1) * CHUNK).min(n);
-            let mut len = Vec::with_capacity(rows.len());
-            let mut cols: Vec<u32> = Vec::new();
-            let mut vals = Vec::new();
-            let mut rhs = Vec::with_capacity(rows.len());
-            for i in rows {
-                let start = cols.len();
+        .for_each(|(rows, cols, vals, rhs_rows)| {
+            let base = row_ptr[rows.start] as usize;
+            for (i, b_i) in rows.zip(rhs_rows) {
+                let start = row_ptr[i] as usize - base;
+                let end = row_ptr[i + 1] as usize - base;
+                let (cols, row) = (&mut cols[start..end], &mut vals[start..end]);
+                row.fill(0.0);
                 let neighbours = nb.neighbours.of(i);
                 let diag_at = neighbours.partition_point(|&j| (j as usize) < i);
-                for &j in &neighbours[..diag_at] {
-                    cols.push(j);
-                }
-                cols.push(i as u32);
-                for &j in &neighbours[diag_at..] {
-                    cols.push(j);
-                }
-                vals.resize(cols.len(), 0.0);
-                let row = &mut vals[start..];
+                cols[..diag_at].copy_from_slice(&neighbours[..diag_at]);
+                cols[diag_at] = i as u32;
+                cols[diag_at + 1..].copy_from_slice(&neighbours[diag_at..]);
                 let vi = p.volume(i);
                 let mut diag = 0.0;
                 let mut b = 0.0;
-                for (k, (_, r, vj)) in nb.real(i).enumerate() {
-                    let a = coupling(vi, vj, r);
+                let pairs = neighbours
+                    .iter()
+                    .zip(terms.laplacian_weight(i))
+                    .zip(nb.neighbours.rij_of(i));
+                for (k, ((&j, &w), r)) in pairs.enumerate() {
+                    let a = -vi * p.volume(j as usize) * w;
                     let slot = if k < diag_at { k } else { k + 1 };
                     row[slot] -= a;
                     diag += a;
@@ -166,13 +240,14 @@ pub fn assemble(
                     b -= vi * rho * div[i] / dt;
                     for g in nb.ghosts_of(i) {
                         let j = g.mother as usize;
-                        let a = coupling(vi, nb.ghost_volume(g), g.offset);
+                        let a =
+                            -vi * nb.ghost_volume(g) * laplacian_weight(kernel, g.offset.length());
                         b += a * nb.ghost_pressure_offset(g, rho, force);
                         if j == i {
                             // The particle's own mirror: p_i - p_g adds nothing.
                             continue;
                         }
-                        let slot = cols[start..]
+                        let slot = cols
                             .binary_search(&(j as u32))
                             .expect("a ghost's mother is a neighbour");
                         row[slot] -= a;
@@ -180,25 +255,9 @@ pub fn assemble(
                     }
                 }
                 row[diag_at] = diag;
-                len.push(cols.len() - start);
-                rhs.push(b);
+                *b_i = b;
             }
-            (len, cols, vals, rhs)
-        })
-        .collect();
-    let mut row_ptr = Vec::with_capacity(n + 1);
-    row_ptr.push(0u32);
-    let mut col = Vec::new();
-    let mut val = Vec::new();
-    let mut rhs = Vec::with_capacity(n);
-    for (len, cols, vals, b) in chunks {
-        for l in len {
-            row_ptr.push(row_ptr.last().unwrap() + l as u32);
-        }
-        col.extend(cols);
-        val.extend(vals);
-        rhs.extend(b);
-    }
+        });
     let symbolic = SymbolicSparseColMat::new_checked(n, n, row_ptr, None, col);
     let matrix = Csr {
         matrix: SparseColMat::new(symbolic, val),
@@ -528,7 +587,7 @@ pub fn pcg_preconditioned(
     let mut r = vec![0.0; n];
     a.matvec(x, &mut r);
     r.par_iter_mut().zip(&b).for_each(|(ri, bi)| *ri = bi - *ri);
-    let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
+    let mut z: Vec<f64> = r.par_iter().zip(&inv_diag).map(|(r, d)| r * d).collect();
     match preconditioning {
         Preconditioning::Jacobi => {}
         Preconditioning::TwoLevel(c) => c.add_to(&r, &mut z),
@@ -547,11 +606,10 @@ pub fn pcg_preconditioned(
             .enumerate()
             .map(|(c, qc)| {
                 let base = c * DOT_CHUNK;
+                a.rows_dot(base, &d, qc);
                 let mut sum = 0.0;
-                for (k, qi) in qc.iter_mut().enumerate() {
-                    let i = base + k;
-                    *qi = a.row_dot(i, &d);
-                    sum += d[i] * *qi;
+                for (k, qi) in qc.iter().enumerate() {
+                    sum += d[base + k] * *qi;
                 }
                 sum
             })

@@ -11,8 +11,11 @@ use crate::plan::{Plan, Stage};
 use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
 use crate::sph::drive::FlowDrive;
+use crate::sph::wall_force::WallForce;
 use crate::state::SolverState;
 use glam::DVec2;
+use rayon::prelude::*;
+use std::time::Instant;
 
 /// What one step did.
 #[derive(Clone, Debug)]
@@ -71,6 +74,38 @@ pub struct CpuSolver {
     /// The fluid's mass, kg/m: constant, as no particle is added or removed once the run
     /// has started.
     fluid_mass: f64,
+    /// Per-stage wall-clock times, once `time_every_step` asks for them.
+    clock: Option<StageClock>,
+    /// The last step's neighbour lists and pressure system, whose memory the next step's
+    /// reuse.
+    spare_lists: Option<NeighbourLists>,
+    spare_system: Option<ppe::PressureSystem>,
+}
+
+/// Wall-clock milliseconds per stage, summed over the steps timed.
+#[derive(Default)]
+struct StageClock {
+    /// The stages in the order the steps ran them, with their total milliseconds.
+    totals_ms: Vec<(&'static str, f64)>,
+    timed: u64,
+    mark: Option<Instant>,
+}
+
+impl StageClock {
+    fn start(&mut self) {
+        self.mark = Some(Instant::now());
+    }
+
+    /// Charges the time since the last mark to `stage`.
+    fn lap(&mut self, stage: &'static str) {
+        let now = Instant::now();
+        let ms = self.mark.map_or(0.0, |m| (now - m).as_secs_f64() * 1e3);
+        match self.totals_ms.iter_mut().find(|(name, _)| *name == stage) {
+            Some((_, total)) => *total += ms,
+            None => self.totals_ms.push((stage, ms)),
+        }
+        self.mark = Some(now);
+    }
 }
 
 impl CpuSolver {
@@ -96,6 +131,9 @@ impl CpuSolver {
             force: scene_force,
             forcing: None,
             fluid_mass,
+            clock: None,
+            spare_lists: None,
+            spare_system: None,
         }
     }
 
@@ -115,34 +153,69 @@ impl CpuSolver {
     }
 
     fn max_speed(&self) -> f64 {
-        self.particles
-            .velocity
-            .iter()
-            .map(|v| v.length())
-            .fold(0.0, f64::max)
+        max_speed(&self.particles.velocity)
     }
 
     /// The neighbour lists and ghosts of the current state (stages 1-2).
     pub fn neighbourhood(&self) -> Result<(NeighbourLists, GhostLists), StepError> {
-        let p = &self.particles;
-        let support = self.scene.kernel.support();
-        let nl = NeighbourLists::build(
+        let nl = self.neighbour_lists()?;
+        let gl = self.ghost_lists(&nl);
+        Ok((nl, gl))
+    }
+
+    /// The neighbour lists with the kernel's values on their pairs.
+    fn neighbour_lists(&self) -> Result<NeighbourLists, StepError> {
+        let mut nl = NeighbourLists::new(self.neighbour_capacity);
+        self.rebuild_lists(&mut nl)?;
+        Ok(nl)
+    }
+
+    fn rebuild_lists(&self, nl: &mut NeighbourLists) -> Result<(), StepError> {
+        nl.rebuild(
             &self.scene.domain,
-            support,
-            &p.position,
-            self.neighbour_capacity,
+            self.scene.kernel.support(),
+            &self.particles.position,
+            Some(&self.scene.kernel),
         )
         .map_err(|overflow| StepError::NeighbourOverflow {
             step: self.steps + 1,
             overflow,
-        })?;
-        let gl = match self.scene.wall_treatment.ghost_rule() {
+        })
+    }
+
+    fn ghost_lists(&self, nl: &NeighbourLists) -> GhostLists {
+        let p = &self.particles;
+        match self.scene.wall_treatment.ghost_rule() {
             Some(rule) if self.plan.has_ghosts() => {
-                ghosts(p, &nl, &self.scene.domain, support, rule)
+                ghosts(p, nl, &self.scene.domain, self.scene.kernel.support(), rule)
             }
             _ => GhostLists::empty(p.n_fluid),
-        };
-        Ok((nl, gl))
+        }
+    }
+
+    /// The ghost stage the plan has, by its name.
+    fn ghost_stage(&self) -> &'static str {
+        [Stage::MbtGhosts, Stage::SingleTangentGhosts]
+            .into_iter()
+            .find(|s| self.plan.has(*s))
+            .map_or("ghosts", Stage::name)
+    }
+
+    /// Times every step from now on, forgetting the steps timed so far (for benchmarks).
+    pub fn time_every_step(&mut self) {
+        self.clock = Some(StageClock::default());
+    }
+
+    /// Mean wall-clock milliseconds per stage over the timed steps, in step order (empty
+    /// until `time_every_step`).
+    pub fn stage_times_ms(&self) -> Vec<(String, f64)> {
+        self.clock.as_ref().map_or_else(Vec::new, |c| {
+            let n = c.timed.max(1) as f64;
+            c.totals_ms
+                .iter()
+                .map(|(name, ms)| (name.to_string(), ms / n))
+                .collect()
+        })
     }
 
     /// The dt the next step takes (stage 3).
@@ -151,8 +224,36 @@ impl CpuSolver {
     }
 
     pub fn step(&mut self) -> Result<StepReport, StepError> {
-        let (nl, gl) = self.neighbourhood()?;
+        let mut clock = self.clock.take();
+        let report = self.timed_step(&mut clock);
+        if let Some(c) = clock.as_mut().filter(|_| report.is_ok()) {
+            c.timed += 1;
+        }
+        self.clock = clock;
+        report
+    }
+
+    /// One step, each stage charged to `clock` where there is one.
+    fn timed_step(&mut self, clock: &mut Option<StageClock>) -> Result<StepReport, StepError> {
+        if let Some(c) = clock.as_mut() {
+            c.start();
+        }
+        let mut lap = |stage: &'static str| {
+            if let Some(c) = clock.as_mut() {
+                c.lap(stage);
+            }
+        };
+        let mut nl = self
+            .spare_lists
+            .take()
+            .unwrap_or_else(|| NeighbourLists::new(self.neighbour_capacity));
+        self.rebuild_lists(&mut nl)?;
+        let spare_system = self.spare_system.take();
+        lap(Stage::Neighbours.name());
+        let gl = self.ghost_lists(&nl);
+        lap(self.ghost_stage());
         let dt = self.next_dt();
+        lap(Stage::TimeStep.name());
         let s = &self.scene;
         let step = self.steps + 1;
         let rho = s.density;
@@ -163,6 +264,7 @@ impl CpuSolver {
         };
         if let Some(d) = self.drive.as_mut() {
             force.x = d.force(self.particles.mean_velocity().x, dt);
+            lap(Stage::FlowDrive.name());
         }
         self.force = force;
         let nu = if self.plan.has(Stage::Viscous) {
@@ -172,7 +274,9 @@ impl CpuSolver {
         };
         let nb = Neighbourhood::of(self, &nl, &gl);
         let limit = s.blow_up_speed;
-        let finite = |v: &[DVec2], stage: &'static str| match v.iter().position(|x| !x.is_finite())
+        let finite = |v: &[DVec2], stage: &'static str| match v
+            .par_iter()
+            .position_first(|x| !x.is_finite())
         {
             Some(particle) => Err(StepError::NonFinite {
                 step,
@@ -184,7 +288,7 @@ impl CpuSolver {
         // Velocities: finite and below the blow-up guard's speed.
         let check = |v: &[DVec2], stage: &'static str| {
             finite(v, stage)?;
-            match v.iter().position(|x| x.length() > limit) {
+            match v.par_iter().position_first(|x| x.length() > limit) {
                 Some(particle) => Err(StepError::BlowUp {
                     step,
                     particle,
@@ -198,11 +302,16 @@ impl CpuSolver {
 
         let mut v_star = stages::viscous(&nb, nu, force, dt);
         check(&v_star, "viscous")?;
+        lap(Stage::Viscous.name());
         if let Some(wall) = s.wall_force().filter(|_| self.plan.has_wall_force()) {
             for (v, a) in v_star.iter_mut().zip(stages::wall_force(&nb, wall)) {
                 *v += dt * a;
             }
             check(&v_star, wall.name())?;
+            lap(match wall {
+                WallForce::LennardJones { .. } => Stage::LennardJonesForce.name(),
+                WallForce::Monaghan { .. } => Stage::MonaghanForce.name(),
+            });
         }
         let fringe = s.fringe.filter(|_| self.plan.has(Stage::Fringe));
         if let Some(f) = fringe {
@@ -215,8 +324,13 @@ impl CpuSolver {
             force.x * self.fluid_mass
                 + fringe.map_or(0.0, |f| stages::fringe_force(&self.particles, f))
         });
+        if fringe.is_some() {
+            lap(Stage::Fringe.name());
+        }
         let div = stages::divergence(&nb, &v_star);
-        let system = ppe::assemble(&nb, &div, dt, rho, force);
+        lap("divergence");
+        let system = ppe::assemble_into(&nb, &div, dt, rho, force, spare_system);
+        lap("ppe-assemble");
         let mut pressure = self.particles.pressure.clone();
         // Coarse levels that cannot be built leave the solve to Jacobi alone: the same
         // answer, in more iterations; the report says why.
@@ -242,6 +356,11 @@ impl CpuSolver {
             (Some(Err(why)), _) | (_, Some(Err(why))) => Some(why.clone()),
             _ => None,
         };
+        match s.preconditioner {
+            Preconditioner::Jacobi => {}
+            Preconditioner::TwoLevel => lap("two-level-setup"),
+            Preconditioner::Multigrid => lap("multigrid-setup"),
+        }
         let pcg = ppe::pcg_preconditioned(
             &system.matrix,
             &system.rhs,
@@ -250,18 +369,22 @@ impl CpuSolver {
             s.tolerance,
             s.max_iterations,
         );
-        if let Some(particle) = pressure.iter().position(|x| !x.is_finite()) {
+        if let Some(particle) = pressure.par_iter().position_first(|x| !x.is_finite()) {
             return Err(StepError::NonFinite {
                 step,
                 particle,
                 stage: "pressure-solve",
             });
         }
+        lap(Stage::PressureSolve.name());
         let mut v = stages::projection(&nb, &v_star, &pressure, rho, force, dt);
         check(&v, "projection")?;
+        lap(Stage::Projection.name());
         let shift = if self.plan.has(Stage::Shifting) {
-            let max_speed = v.iter().map(|x| x.length()).fold(0.0, f64::max);
-            stages::shifting(&nb, &mut v, stages::ShiftParams::of(s), max_speed, dt)
+            let max_speed = max_speed(&v);
+            let shift = stages::shifting(&nb, &mut v, stages::ShiftParams::of(s), max_speed, dt);
+            lap(Stage::Shifting.name());
+            shift
         } else {
             Vec::new()
         };
@@ -276,11 +399,58 @@ impl CpuSolver {
         self.time += dt;
         self.steps = step;
         self.forcing = forcing;
+        self.spare_lists = Some(nl);
+        self.spare_system = Some(system);
+        lap(Stage::Advection.name());
         Ok(StepReport {
             dt,
             pcg,
             wall_crossings: crossings.len(),
             coarse_fallback,
         })
+    }
+}
+
+/// The largest |v|: a maximum, so the same whatever order the threads take.
+fn max_speed(v: &[DVec2]) -> f64 {
+    v.par_iter().map(|x| x.length()).reduce(|| 0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stage_times_are_kept_only_when_asked_for_in_step_order() {
+        let overrides = [
+            "resolution.particles=21".to_string(),
+            "solver.preconditioner=\"multigrid\"".to_string(),
+        ];
+        let scene = Scene::open(std::path::Path::new("cavity-re100"), &overrides).unwrap();
+        let mut solver = CpuSolver::new(scene);
+        solver.step().unwrap();
+        assert!(solver.stage_times_ms().is_empty());
+        solver.time_every_step();
+        solver.step().unwrap();
+        solver.step().unwrap();
+        let times = solver.stage_times_ms();
+        let names: Vec<&str> = times.iter().map(|(name, _)| name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "neighbours",
+                "mbt-ghosts",
+                "time-step",
+                "viscous",
+                "divergence",
+                "ppe-assemble",
+                "multigrid-setup",
+                "pressure-solve",
+                "projection",
+                "shifting",
+                "advection"
+            ]
+        );
+        assert!(times.iter().all(|(_, ms)| ms.is_finite() && *ms >= 0.0));
     }
 }

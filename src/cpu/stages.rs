@@ -5,7 +5,7 @@
 //! of the fluid particle; ghosts take their fields from their mother and wall particle.
 
 use crate::cpu::ghosts::GhostLists;
-use crate::cpu::neighbours::NeighbourLists;
+use crate::cpu::neighbours::{KernelTerms, NeighbourLists};
 use crate::particles::Particles;
 use crate::sph::domain::Domain;
 use crate::sph::fringe::Fringe;
@@ -13,7 +13,7 @@ use crate::sph::kernel::Kernel;
 use crate::sph::mbt::Ghost;
 use crate::sph::operators;
 use crate::sph::wall_force::WallForce;
-use glam::DVec2;
+use glam::{DMat2, DVec2};
 use rayon::prelude::*;
 
 /// What the stages read: the state and this step's neighbours and ghosts.
@@ -46,14 +46,28 @@ impl<'a> Neighbourhood<'a> {
     #[inline]
     pub fn real(&self, i: usize) -> impl Iterator<Item = (usize, DVec2, f64)> + '_ {
         let p = self.particles;
-        self.neighbours.of(i).iter().map(move |&j| {
-            let j = j as usize;
-            (
-                j,
-                self.domain.min_image(p.position[i] - p.position[j]),
-                p.volume(j),
-            )
-        })
+        self.neighbours
+            .of(i)
+            .iter()
+            .zip(self.neighbours.rij_of(i))
+            .map(move |(&j, &r)| (j as usize, r, p.volume(j as usize)))
+    }
+
+    /// The wall particles among i's real neighbours, as (j, r_ij), in index order. They
+    /// follow the fluid in the particle order, so they end each row.
+    #[inline]
+    pub fn wall_neighbours(&self, i: usize) -> impl Iterator<Item = (usize, DVec2)> + '_ {
+        let row = self.neighbours.of(i);
+        let first_wall = row.partition_point(|&j| (j as usize) < self.particles.n_fluid);
+        row[first_wall..]
+            .iter()
+            .zip(&self.neighbours.rij_of(i)[first_wall..])
+            .map(|(&j, &r)| (j as usize, r))
+    }
+
+    /// The kernel's values on the pairs of the lists.
+    pub fn terms(&self) -> KernelTerms<'a> {
+        self.neighbours.kernel_terms(self.kernel)
     }
 
     /// Ghosts of fluid particle i (none for a wall particle).
@@ -105,20 +119,83 @@ impl<'a> Neighbourhood<'a> {
         p.wall_condition[k].wall_velocity_seen(v[i], v[j], p.wall_normal[k])
     }
 
-    /// Samples (r_ij, V_j, v_j) of a velocity field, ghosts included.
-    pub fn velocity_samples<'b>(
+    /// Samples (grad_i W_ij, V_j, v_j) of a velocity field, ghosts included.
+    pub fn velocity_gradients<'b>(
         &'b self,
         i: usize,
         v: &'b [DVec2],
+        terms: KernelTerms<'b>,
     ) -> impl Iterator<Item = (DVec2, f64, DVec2)> + 'b {
-        self.real(i)
-            .map(move |(j, r, vol)| (r, vol, self.neighbour_velocity(i, j, v)))
-            .chain(
-                self.ghosts_of(i)
-                    .iter()
-                    .map(move |g| (g.offset, self.ghost_volume(g), self.ghost_velocity(g, v))),
-            )
+        let p = self.particles;
+        self.neighbours
+            .of(i)
+            .iter()
+            .zip(terms.grad_w(i))
+            .map(move |(&j, &g)| {
+                let j = j as usize;
+                (g, p.volume(j), self.neighbour_velocity(i, j, v))
+            })
+            .chain(self.ghosts_of(i).iter().map(move |g| {
+                (
+                    operators::grad_w(self.kernel, g.offset),
+                    self.ghost_volume(g),
+                    self.ghost_velocity(g, v),
+                )
+            }))
     }
+
+    /// Samples (Laplacian weight of |r_ij|, V_j, v_j) of a velocity field, ghosts included.
+    pub fn velocity_laplacian_weights<'b>(
+        &'b self,
+        i: usize,
+        v: &'b [DVec2],
+        terms: KernelTerms<'b>,
+    ) -> impl Iterator<Item = (f64, f64, DVec2)> + 'b {
+        let p = self.particles;
+        self.neighbours
+            .of(i)
+            .iter()
+            .zip(terms.laplacian_weight(i))
+            .map(move |(&j, &w)| {
+                let j = j as usize;
+                (w, p.volume(j), self.neighbour_velocity(i, j, v))
+            })
+            .chain(self.ghosts_of(i).iter().map(move |g| {
+                (
+                    operators::laplacian_weight(self.kernel, g.offset.length()),
+                    self.ghost_volume(g),
+                    self.ghost_velocity(g, v),
+                )
+            }))
+    }
+}
+
+// The operators' sums over samples whose kernel values come with them (from the lists'
+// kernel terms): the same terms added in the same order as in `sph::operators`, so the
+// results are the same to the bit (the test below holds them to it).
+
+/// [`operators::vector_laplacian`] over (w, V_j, f_j).
+fn vector_laplacian(vi: DVec2, samples: impl Iterator<Item = (f64, f64, DVec2)>) -> DVec2 {
+    samples.fold(DVec2::ZERO, |acc, (w, vj, fj)| acc + (vi - fj) * (vj * w))
+}
+
+/// [`operators::divergence`] over (grad_i W_ij, V_j, f_j).
+fn divergence_of(vi: DVec2, samples: impl Iterator<Item = (DVec2, f64, DVec2)>) -> f64 {
+    samples.fold(0.0, |acc, (g, vj, fj)| acc + vj * (fj - vi).dot(g))
+}
+
+/// [`operators::gradient`] over (grad_i W_ij, V_j, f_j).
+fn gradient(fi: f64, samples: impl Iterator<Item = (DVec2, f64, f64)>) -> DVec2 {
+    samples.fold(DVec2::ZERO, |acc, (g, vj, fj)| acc + g * (vj * (fj - fi)))
+}
+
+/// [`operators::vector_gradient`] over (grad_i W_ij, V_j, f_j).
+fn vector_gradient(vi: DVec2, samples: impl Iterator<Item = (DVec2, f64, DVec2)>) -> DMat2 {
+    samples.fold(DMat2::ZERO, |acc, (g, vj, fj)| {
+        let g = g * vj;
+        let dv = fj - vi;
+        acc + DMat2::from_cols(dv * g.x, dv * g.y)
+    })
 }
 
 /// Predictor: v* = v + dt (nu lap v + F) for fluid particles; wall particles keep their
@@ -127,6 +204,7 @@ impl<'a> Neighbourhood<'a> {
 pub fn viscous(nb: &Neighbourhood, nu: f64, force: DVec2, dt: f64) -> Vec<DVec2> {
     let p = nb.particles;
     let v = &p.velocity;
+    let terms = nb.terms();
     (0..p.len())
         .into_par_iter()
         .map(|i| {
@@ -134,7 +212,7 @@ pub fn viscous(nb: &Neighbourhood, nu: f64, force: DVec2, dt: f64) -> Vec<DVec2>
                 return v[i];
             }
             let lap = if nu > 0.0 {
-                operators::vector_laplacian(nb.kernel, v[i], nb.velocity_samples(i, v))
+                vector_laplacian(v[i], nb.velocity_laplacian_weights(i, v, terms))
             } else {
                 DVec2::ZERO
             };
@@ -153,9 +231,8 @@ pub fn wall_force(nb: &Neighbourhood, force: WallForce) -> Vec<DVec2> {
             if !p.is_fluid(i) {
                 return DVec2::ZERO;
             }
-            nb.real(i)
-                .filter(|(j, _, _)| !p.is_fluid(*j))
-                .map(|(j, r, _)| force.acceleration(r, p.wall_normal[j - p.n_fluid]))
+            nb.wall_neighbours(i)
+                .map(|(j, r)| force.acceleration(r, p.wall_normal[j - p.n_fluid]))
                 .sum()
         })
         .collect()
@@ -187,11 +264,12 @@ pub fn fringe_force(p: &Particles, fringe: Fringe) -> f64 {
 /// div v at every fluid particle (zero at wall particles).
 pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
     let p = nb.particles;
+    let terms = nb.terms();
     (0..p.len())
         .into_par_iter()
         .map(|i| {
             if p.is_fluid(i) {
-                operators::divergence(nb.kernel, v[i], nb.velocity_samples(i, v))
+                divergence_of(v[i], nb.velocity_gradients(i, v, terms))
             } else {
                 0.0
             }
@@ -207,21 +285,39 @@ pub fn pressure_gradient(
     rho: f64,
     force: DVec2,
 ) -> Vec<DVec2> {
-    let p = nb.particles;
-    (0..p.n_fluid)
+    let terms = nb.terms();
+    (0..nb.particles.n_fluid)
         .into_par_iter()
-        .map(|i| {
-            let real = nb.real(i).map(|(j, r, vol)| (r, vol, pressure[j]));
-            let ghosts = nb.ghosts_of(i).iter().map(|g| {
-                (
-                    g.offset,
-                    nb.ghost_volume(g),
-                    pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
-                )
-            });
-            operators::gradient(nb.kernel, pressure[i], real.chain(ghosts))
-        })
+        .map(|i| pressure_gradient_at(nb, terms, i, pressure, rho, force))
         .collect()
+}
+
+fn pressure_gradient_at(
+    nb: &Neighbourhood,
+    terms: KernelTerms,
+    i: usize,
+    pressure: &[f64],
+    rho: f64,
+    force: DVec2,
+) -> DVec2 {
+    let p = nb.particles;
+    let real = nb
+        .neighbours
+        .of(i)
+        .iter()
+        .zip(terms.grad_w(i))
+        .map(|(&j, &g)| {
+            let j = j as usize;
+            (g, p.volume(j), pressure[j])
+        });
+    let ghosts = nb.ghosts_of(i).iter().map(|g| {
+        (
+            operators::grad_w(nb.kernel, g.offset),
+            nb.ghost_volume(g),
+            pressure[g.mother as usize] + nb.ghost_pressure_offset(g, rho, force),
+        )
+    });
+    gradient(pressure[i], real.chain(ghosts))
 }
 
 /// Projection: v = v* - dt grad p / rho at fluid particles (wall particles keep their
@@ -234,12 +330,19 @@ pub fn projection(
     force: DVec2,
     dt: f64,
 ) -> Vec<DVec2> {
-    let grad_p = pressure_gradient(nb, pressure, rho, force);
-    let mut v = v_star.to_vec();
-    for (vi, g) in v.iter_mut().zip(&grad_p) {
-        *vi -= dt / rho * *g;
-    }
-    v
+    let terms = nb.terms();
+    let n_fluid = nb.particles.n_fluid;
+    v_star
+        .par_iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            if i < n_fluid {
+                v - dt / rho * pressure_gradient_at(nb, terms, i, pressure, rho, force)
+            } else {
+                v
+            }
+        })
+        .collect()
 }
 
 /// The shifting stage's settings (the shader's uniform of the same name).
@@ -288,12 +391,16 @@ pub fn shifting(
         velocity_correction,
     } = params;
     let scale = -coefficient * nb.kernel.h * max_speed * dt;
+    let terms = nb.terms();
     let shifted: Vec<(DVec2, DVec2)> = (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
             let real = nb
-                .real(i)
-                .map(|(_, r, vol)| operators::grad_w(nb.kernel, r) * vol);
+                .neighbours
+                .of(i)
+                .iter()
+                .zip(terms.grad_w(i))
+                .map(|(&j, &g)| g * p.volume(j as usize));
             let ghosts = nb
                 .ghosts_of(i)
                 .iter()
@@ -307,9 +414,8 @@ pub fn shifting(
             // that matters; the others cut in towards i.
             // (r, n) of the first wall particle i stands over, among those `facing` admits.
             let first_over = |facing: &dyn Fn(DVec2) -> bool| {
-                nb.real(i)
-                    .filter(|(j, _, _)| !p.is_fluid(*j))
-                    .filter_map(|(j, r, _)| {
+                nb.wall_neighbours(i)
+                    .filter_map(|(j, r)| {
                         let n = p.wall_normal[j - p.n_fluid];
                         let along = r.dot(n);
                         (along > 0.0 && (r - along * n).length() < spacing && facing(n))
@@ -327,18 +433,15 @@ pub fn shifting(
             if !velocity_correction {
                 return (dr, v[i]);
             }
-            let grad_v = operators::vector_gradient(nb.kernel, v[i], nb.velocity_samples(i, v));
+            let grad_v = vector_gradient(v[i], nb.velocity_gradients(i, v, terms));
             (dr, v[i] + grad_v * dr)
         })
         .collect();
-    shifted
-        .into_iter()
-        .enumerate()
-        .map(|(i, (dr, vi))| {
-            v[i] = vi;
-            dr
-        })
-        .collect()
+    v[..p.n_fluid]
+        .par_iter_mut()
+        .zip(&shifted)
+        .for_each(|(vi, s)| *vi = s.1);
+    shifted.par_iter().map(|s| s.0).collect()
 }
 
 /// Advection r += dt v + dr with the wall-crossing guard: a fluid particle that ends up
@@ -355,12 +458,8 @@ pub fn advection(
     let p = nb.particles;
     // The wall particle among i's neighbours that `r` is judged against, and r - r_w.
     let nearest = |i: usize, r: DVec2| {
-        nb.neighbours
-            .of(i)
-            .iter()
-            .map(|&w| w as usize)
-            .filter(|&w| !p.is_fluid(w))
-            .map(|w| (w, nb.domain.min_image(r - p.position[w])))
+        nb.wall_neighbours(i)
+            .map(|(w, _)| (w, nb.domain.min_image(r - p.position[w])))
             .min_by(|a, b| {
                 let corner = |w: usize| p.wall_corner[w - p.n_fluid];
                 corner(a.0)
@@ -370,11 +469,14 @@ pub fn advection(
             })
     };
     let behind = |w: usize, d: DVec2| d.dot(p.wall_normal[w - p.n_fluid]);
-    let moved: Vec<(DVec2, DVec2, bool)> = (0..p.n_fluid)
-        .into_par_iter()
-        .map(|i| {
-            let mut r = p.position[i] + dt * v[i] + shift.get(i).copied().unwrap_or(DVec2::ZERO);
-            let mut vi = v[i];
+    let mut position = p.position.clone();
+    let crossings = position[..p.n_fluid]
+        .par_iter_mut()
+        .zip(&mut v[..p.n_fluid])
+        .enumerate()
+        .filter_map(|(i, (r_out, v_out))| {
+            let mut r = p.position[i] + dt * *v_out + shift.get(i).copied().unwrap_or(DVec2::ZERO);
+            let mut vi = *v_out;
             let mut crossed = false;
             if let Some((w, d)) = nearest(i, r) {
                 let s = behind(w, d);
@@ -389,17 +491,100 @@ pub fn advection(
                     }
                 }
             }
-            (nb.domain.wrap(r), vi, crossed)
+            *r_out = nb.domain.wrap(r);
+            *v_out = vi;
+            crossed.then_some(i)
         })
         .collect();
-    let mut position = p.position.clone();
-    let mut crossings = Vec::new();
-    for (i, (r, vi, crossed)) in moved.into_iter().enumerate() {
-        position[i] = r;
-        v[i] = vi;
-        if crossed {
-            crossings.push(i);
-        }
-    }
     (position, crossings)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpu::CpuSolver;
+    use crate::scene::Scene;
+
+    /// The cavity after a few steps, under a body force: particles off the lattice, ghosts
+    /// of every kind, a hydrostatic ghost pressure.
+    fn seeded() -> CpuSolver {
+        let overrides = [
+            "resolution.particles=25".to_string(),
+            "fluid.body_force=[1e-6, -2e-6]".to_string(),
+        ];
+        let scene = Scene::open(std::path::Path::new("cavity-re100"), &overrides).unwrap();
+        let mut solver = CpuSolver::new(scene);
+        for _ in 0..5 {
+            solver.step().unwrap();
+        }
+        solver
+    }
+
+    fn bits(v: DVec2) -> [u64; 2] {
+        [v.x.to_bits(), v.y.to_bits()]
+    }
+
+    #[test]
+    fn sums_over_kernel_terms_equal_the_operators_to_the_bit() {
+        let solver = seeded();
+        let (nl, gl) = solver.neighbourhood().unwrap();
+        let nb = Neighbourhood::of(&solver, &nl, &gl);
+        let (p, k, terms) = (nb.particles, nb.kernel, nb.terms());
+        let (v, pressure) = (&p.velocity, &p.pressure);
+        // The operators' own samples: r_ij, from which they evaluate the kernel.
+        let samples = |i: usize| {
+            nb.real(i)
+                .map(move |(j, r, vol)| (r, vol, nb.neighbour_velocity(i, j, v)))
+                .chain(
+                    nb.ghosts_of(i)
+                        .iter()
+                        .map(move |g| (g.offset, nb.ghost_volume(g), nb.ghost_velocity(g, v))),
+                )
+        };
+        let mut ghosts = 0;
+        for i in 0..p.n_fluid {
+            ghosts += nb.ghosts_of(i).len();
+            let lap = vector_laplacian(v[i], nb.velocity_laplacian_weights(i, v, terms));
+            assert_eq!(
+                bits(lap),
+                bits(operators::vector_laplacian(k, v[i], samples(i)))
+            );
+            let div = divergence_of(v[i], nb.velocity_gradients(i, v, terms));
+            assert_eq!(
+                div.to_bits(),
+                operators::divergence(k, v[i], samples(i)).to_bits()
+            );
+            let grad_v = vector_gradient(v[i], nb.velocity_gradients(i, v, terms));
+            let want = operators::vector_gradient(k, v[i], samples(i));
+            assert_eq!(bits(grad_v.x_axis), bits(want.x_axis));
+            assert_eq!(bits(grad_v.y_axis), bits(want.y_axis));
+            let ghost_pressure = |g: &Ghost| {
+                pressure[g.mother as usize] + nb.ghost_pressure_offset(g, 1000.0, solver.force)
+            };
+            let real = nb.real(i).map(|(j, r, vol)| (r, vol, pressure[j]));
+            let mirrored = nb
+                .ghosts_of(i)
+                .iter()
+                .map(|g| (g.offset, nb.ghost_volume(g), ghost_pressure(g)));
+            let want = operators::gradient(k, pressure[i], real.chain(mirrored));
+            let real = nb
+                .neighbours
+                .of(i)
+                .iter()
+                .zip(terms.grad_w(i))
+                .map(|(&j, &g)| (g, p.volume(j as usize), pressure[j as usize]));
+            let mirrored = nb.ghosts_of(i).iter().map(|g| {
+                (
+                    operators::grad_w(k, g.offset),
+                    nb.ghost_volume(g),
+                    ghost_pressure(g),
+                )
+            });
+            assert_eq!(
+                bits(gradient(pressure[i], real.chain(mirrored))),
+                bits(want)
+            );
+        }
+        assert!(ghosts > 0, "the seeded state has ghosts");
+    }
 }
