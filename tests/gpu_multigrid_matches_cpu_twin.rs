@@ -118,6 +118,11 @@ fn device_multigrid_matches_its_twin() {
         "cavity",
         &common::cavity_after(20, &["resolution.particles=31"]),
     );
+    check(
+        &ctx,
+        "cavity, four levels",
+        &common::cavity_after(3, &["resolution.particles=121"]),
+    );
     check(&ctx, "taylor-green", &shipped("taylor-green", 3));
     check(&ctx, "poiseuille", &shipped("poiseuille", 3));
 }

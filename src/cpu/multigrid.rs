@@ -39,11 +39,15 @@ pub const OMEGA: f64 = 0.7;
 /// definite.
 pub const OVER_CORRECTION: f64 = 1.8;
 
-/// The scale of the coarse levels' own corrections. Over-correcting there too lets the
-/// inner cycle's B_c A_c exceed 1 and the outer correction then reach 2 (f32 round-off in
-/// the device's coarse stencils was enough for the CG to stall): at 1 the inner cycle
-/// stays below 1, so the particles' 1.8 keeps the whole cycle positive definite.
-pub const INNER_CORRECTION: f64 = 1.0;
+/// The scale of the coarse levels' own corrections in f64: over-correcting at every level
+/// holds the iterations flattest.
+pub const INNER_CORRECTION: f64 = 1.8;
+
+/// The same on the device. In f32 the coarse stencils' round-off, over-corrected at every
+/// level, lets the inner cycle's B_c A_c exceed 1 and the outer correction reach 2, and
+/// the CG stalls; at 1 the inner cycle stays below 1 and the particles' 1.8 keeps the
+/// whole cycle positive definite.
+pub const DEVICE_INNER_CORRECTION: f64 = 1.0;
 
 /// Cells a coarse operator reaches along each axis. On level 1, cells of at least half the
 /// kernel's support reach two; halving keeps two (one inside, and one more where a periodic
