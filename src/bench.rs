@@ -120,7 +120,7 @@ pub fn print_table(rows: &[BenchRow]) {
                     format!("{name} {ms:.2} ms ({:.0} %)", 100.0 * ms / total.max(1e-12))
                 })
                 .collect();
-            println!("    GPU time per stage: {}", shares.join(", "));
+            println!("    time per stage: {}", shares.join(", "));
         }
     }
 }

@@ -489,12 +489,17 @@ impl ResolutionFlag {
 /// The `--set solver.preconditioner=...` flag a run's command needs, none for the default;
 /// a summary that does not name its preconditioner is Jacobi's.
 fn preconditioner_flag(summary: &Value) -> Option<String> {
-    let used = summary
-        .get("preconditioner")
-        .and_then(Value::as_str)
-        .unwrap_or(Preconditioner::Jacobi.name());
+    let used = preconditioner_used(summary);
     (used != Preconditioner::default().name())
         .then(|| format!("--set solver.preconditioner={used}"))
+}
+
+/// The preconditioner a run's summary names (Jacobi's where it names none).
+fn preconditioner_used(summary: &Value) -> &str {
+    summary
+        .get("preconditioner")
+        .and_then(Value::as_str)
+        .unwrap_or(Preconditioner::Jacobi.name())
 }
 
 /// `--set K=V` flags as the overrides Scene::load takes.
@@ -739,7 +744,6 @@ fn cavity(src: &Source) -> Result<String> {
         let path = dir.join("summary.json");
         let s = read_json(&path)?;
         let set = format!("resolution={{ particles = {n} }}");
-        let scene = Scene::load(&case, std::slice::from_ref(&set))?;
         if resolution_flag(&case, &[set], &s, &path)?.is_some() {
             bail!(
                 "{}: its spacing is not that of `--resolution {n}`",
@@ -757,7 +761,7 @@ fn cavity(src: &Source) -> Result<String> {
             n.to_string(),
             format!("{}", num(&s, &path, "particles")?),
             backend_of(&s),
-            scene.preconditioner.name().into(),
+            preconditioner_used(&s).into(),
             text(&s, &path, "status")?.into(),
             format!("{}", num(&s, &path, "steps")?),
             sig(num(&s, &path, "simulated_time_s")?, 4),
