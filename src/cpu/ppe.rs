@@ -144,8 +144,7 @@ pub struct PressureSystem {
     pub rhs: Vec<f64>,
 }
 
-/// Rows per work item; chunks are joined in order, so assembly does not depend on the
-/// thread count.
+/// Rows per work item (of the assembly, and of the two-level's coarse rows).
 const CHUNK: usize = 512;
 
 /// Assembles the PPE for divergence `div` of the predicted velocity.

@@ -193,12 +193,11 @@ impl CpuSolver {
         }
     }
 
-    /// The ghost stage the plan has, by its name.
-    fn ghost_stage(&self) -> &'static str {
+    /// The ghost stage the plan has, if any.
+    fn ghost_stage(&self) -> Option<Stage> {
         [Stage::MbtGhosts, Stage::SingleTangentGhosts]
             .into_iter()
             .find(|s| self.plan.has(*s))
-            .map_or("ghosts", Stage::name)
     }
 
     /// Times every step from now on, forgetting the steps timed so far (for benchmarks).
@@ -251,7 +250,9 @@ impl CpuSolver {
         let spare_system = self.spare_system.take();
         lap(Stage::Neighbours.name());
         let gl = self.ghost_lists(&nl);
-        lap(self.ghost_stage());
+        if let Some(stage) = self.ghost_stage() {
+            lap(stage.name());
+        }
         let dt = self.next_dt();
         lap(Stage::TimeStep.name());
         let s = &self.scene;

@@ -1,5 +1,5 @@
 //! The stages of one CPU step, each the twin of a GPU pass of the same name
-//! (`viscous`, `divergence`, `pressure_gradient`, `shifting`, `advection`).
+//! (`viscous`, `divergence`, `projection`, `shifting`, `advection`).
 //!
 //! Every sum runs over the real neighbours (fluid and wall particles) and the MBT ghosts
 //! of the fluid particle; ghosts take their fields from their mother and wall particle.
@@ -277,22 +277,9 @@ pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
         .collect()
 }
 
-/// grad p at every fluid particle (Eq. 6), ghosts carrying their mother's pressure plus
-/// the hydrostatic offset.
-pub fn pressure_gradient(
-    nb: &Neighbourhood,
-    pressure: &[f64],
-    rho: f64,
-    force: DVec2,
-) -> Vec<DVec2> {
-    let terms = nb.terms();
-    (0..nb.particles.n_fluid)
-        .into_par_iter()
-        .map(|i| pressure_gradient_at(nb, terms, i, pressure, rho, force))
-        .collect()
-}
-
-fn pressure_gradient_at(
+/// grad p at fluid particle i (Eq. 6), ghosts carrying their mother's pressure plus the
+/// hydrostatic offset.
+fn pressure_gradient(
     nb: &Neighbourhood,
     terms: KernelTerms,
     i: usize,
@@ -337,7 +324,7 @@ pub fn projection(
         .enumerate()
         .map(|(i, &v)| {
             if i < n_fluid {
-                v - dt / rho * pressure_gradient_at(nb, terms, i, pressure, rho, force)
+                v - dt / rho * pressure_gradient(nb, terms, i, pressure, rho, force)
             } else {
                 v
             }
