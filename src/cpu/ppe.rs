@@ -616,6 +616,8 @@ pub fn pcg_preconditioned(
             .iter()
             .sum();
         let alpha = rz / dq;
+        // A V-cycle sets z afresh, so under multigrid the pass leaves z to it.
+        let diagonal_z = !matches!(preconditioning, Preconditioning::Multigrid(_));
         let (rz_new, rr): (f64, f64) = x
             .par_chunks_mut(DOT_CHUNK)
             .zip(r.par_chunks_mut(DOT_CHUNK))
@@ -628,8 +630,10 @@ pub fn pcg_preconditioned(
                     let i = base + k;
                     xc[k] += alpha * d[i];
                     rc[k] -= alpha * q[i];
-                    zc[k] = rc[k] * inv_diag[i];
-                    rz += rc[k] * zc[k];
+                    if diagonal_z {
+                        zc[k] = rc[k] * inv_diag[i];
+                        rz += rc[k] * zc[k];
+                    }
                     rr += rc[k] * rc[k];
                 }
                 (rz, rr)
