@@ -30,7 +30,8 @@ pub struct BenchRow {
     /// Device memory of the solver's buffers over the particle count, after the timed
     /// steps (GPU rows; null on the CPU).
     pub gpu_bytes_per_particle: Option<f64>,
-    /// Mean device milliseconds per stage (GPU with timestamp queries), in step order.
+    /// Mean milliseconds per stage, in step order: wall-clock laps on the CPU, device time
+    /// from timestamp queries on a GPU that has them.
     pub stage_ms: Vec<(String, f64)>,
     /// The machine it ran on (a GPU row's device is its backend).
     pub host: HostSummary,
