@@ -124,24 +124,27 @@ fn particle_inv_diag(i: u32) -> f32 {
     return select(0.0, 1.0 / d, d > 0.0);
 }
 
-// Row i of the particles' matrix times the vector starting at `base`.
+// Row i of the particles' matrix times the vector starting at `base`, as pcg.wgsl's
+// row_times.
 fn particle_row_times(i: u32, base: u32) -> f32 {
-    var acc = coeff[i] * vectors[base + i];
+    let own = vectors[base + i];
+    var acc = 0.0;
     let span = row_span(i, mp.n);
     for (var e = span.x; e < span.y; e++) {
-        acc += coeff[e] * vectors[base + neighbours[e]];
+        acc += coeff[e] * (vectors[base + neighbours[e]] - own);
     }
     return acc;
 }
 
-// Row c of the fine coarse-level stencil times its x.
+// Row c of the fine coarse-level stencil times its x, as couplings times differences.
 fn level_row_times(c: u32) -> f32 {
     let dims = fine_dims();
     var acc = 0.0;
+    let own = work[xv(mp.fine_cells, c)];
     for (var k = 0u; k < STENCIL; k++) {
         let t = neighbour(c, offset_of(k), dims);
-        if t >= 0 {
-            acc += ops[mp.fine_stencil + c * STENCIL + k] * work[xv(mp.fine_cells, u32(t))];
+        if t >= 0 && k != CENTRE {
+            acc += ops[mp.fine_stencil + c * STENCIL + k] * (work[xv(mp.fine_cells, u32(t))] - own);
         }
     }
     return acc;
@@ -154,7 +157,16 @@ fn coarse_kept(c: u32) -> bool { return ops[mp.coarse_diag + c] > 0.0; }
 // diagonal (a zero row where it is left out).
 var<private> row: array<f32, 25>;
 
+// The rows sum to zero, so the diagonal is minus the couplings: accumulated, it is the
+// members' diagonals and inner couplings, which cancel to a few digits in f32.
 fn write_row(c: u32, scale: f32) {
+    var off = 0.0;
+    for (var k = 0u; k < STENCIL; k++) {
+        if k != CENTRE {
+            off += row[k];
+        }
+    }
+    row[CENTRE] = -off;
     let diag = row[CENTRE];
     let kept = diag > LEFT_OUT * scale;
     for (var k = 0u; k < STENCIL; k++) {

@@ -44,13 +44,17 @@ fn zv(i: u32) -> u32 { return 2u * pp.n + i; }
 fn dv(i: u32) -> u32 { return 3u * pp.n + i; }
 fn qv(i: u32) -> u32 { return 4u * pp.n + i; }
 
-// Row i of A times the vector starting at `base`.
-// (The coefficients share the rows' layout: entry i is the diagonal.)
+// Row i of A times the vector starting at `base`. The coefficients share the rows' layout
+// (entry i the diagonal), and each row sums to zero (ppe_assemble.wgsl), so the row is
+// applied as its couplings times the differences v_j - v_i: in f32 the diagonal's product
+// with a smooth vector cancels against the couplings' to a few digits at large N, which
+// stalls the CG, and the differences keep those digits.
 fn row_times(i: u32, base: u32) -> f32 {
-    var acc = coeff[i] * vectors[base + i];
+    let own = vectors[base + i];
+    var acc = 0.0;
     let span = row_span(i, pp.n);
     for (var e = span.x; e < span.y; e++) {
-        acc += coeff[e] * vectors[base + neighbours[e]];
+        acc += coeff[e] * (vectors[base + neighbours[e]] - own);
     }
     return acc;
 }

@@ -39,15 +39,9 @@ pub const OMEGA: f64 = 0.7;
 /// definite.
 pub const OVER_CORRECTION: f64 = 1.8;
 
-/// The scale of the coarse levels' own corrections in f64: over-correcting at every level
-/// holds the iterations flattest.
+/// The scale of the coarse levels' own corrections: over-correcting at every level holds
+/// the iterations flattest.
 pub const INNER_CORRECTION: f64 = 1.8;
-
-/// The same on the device. In f32 the coarse stencils' round-off, over-corrected at every
-/// level, lets the inner cycle's B_c A_c exceed 1 and the outer correction reach 2, and
-/// the CG stalls; at 1 the inner cycle stays below 1 and the particles' 1.8 keeps the
-/// whole cycle positive definite.
-pub const DEVICE_INNER_CORRECTION: f64 = 1.0;
 
 /// Cells a coarse operator reaches along each axis. On level 1, cells of at least half the
 /// kernel's support reach two; halving keeps two (one inside, and one more where a periodic
@@ -152,14 +146,21 @@ impl Level {
         Some(out[1] * d[0] + out[0])
     }
 
+    /// Row `c` times `x`, as the couplings times the differences (the rows sum to zero):
+    /// the device's form, where f32 keeps a smooth x's differences and would lose them
+    /// in the diagonal's product.
     fn times(&self, x: &[f64], c: usize, periodic: [bool; 2]) -> f64 {
+        let centre = slot([0, 0]);
         let mut acc = 0.0;
         for (k, &v) in self.stencil[c * STENCIL..(c + 1) * STENCIL]
             .iter()
             .enumerate()
         {
+            if k == centre {
+                continue;
+            }
             if let Some(t) = self.neighbour(c, offset(k), periodic) {
-                acc += v * x[t];
+                acc += v * (x[t] - x[c]);
             }
         }
         acc
@@ -201,9 +202,14 @@ fn offset_between(from: usize, to: usize, dims: [usize; 2], periodic: [bool; 2])
 }
 
 /// Writes the accumulated row of a cell, or a zero row where it is left out; returns the
-/// inverse diagonal.
+/// inverse diagonal. The pressure system's rows sum to zero (ppe::assemble), so the
+/// Galerkin rows do too, and the diagonal is set to minus the couplings: accumulated, it
+/// is the sum of members' diagonals and their couplings inside the cell, which cancel to
+/// a few digits in f32, and that round-off would stand in the operator's smoothest modes.
 fn finish_row(row: &mut [f64], scale: f64) -> f64 {
-    let diag = row[slot([0, 0])];
+    let centre = slot([0, 0]);
+    row[centre] = -(row.iter().sum::<f64>() - row[centre]);
+    let diag = row[centre];
     if diag > LEFT_OUT * scale {
         1.0 / diag
     } else {

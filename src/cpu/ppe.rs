@@ -161,7 +161,8 @@ pub fn assemble(
 /// [`assemble`] in the memory of an earlier system, `spare`, where there is one. Row i
 /// holds the diagonal and i's neighbours in column order, so the rows' layout is known
 /// from the neighbour lists before any coefficient is computed, and the rows are filled in
-/// place, in parallel.
+/// place, in parallel. Each diagonal is minus its row's couplings, so every row sums to
+/// zero: the device applies its rows, and the multigrid sets its coarse diagonals, by that.
 pub fn assemble_into(
     nb: &Neighbourhood,
     div: &[f64],

@@ -5,7 +5,7 @@
 use super::{Binding, GridParams, PrefixScan, ROWS, bind_group, bind_group_layout, pipelines};
 use super::{PcgBuffers, dispatch, dispatch_workgroups, pipelines_with, workgroups_per_dimension};
 use crate::cpu::multigrid::{
-    AggregateGrid, DEVICE_INNER_CORRECTION, LEFT_OUT, OMEGA, OVER_CORRECTION, PINNED_PIVOT,
+    AggregateGrid, INNER_CORRECTION, LEFT_OUT, OMEGA, OVER_CORRECTION, PINNED_PIVOT,
     SINGULAR_ROW_SUM, STENCIL, level_dims,
 };
 use crate::gpu::buffers;
@@ -246,7 +246,7 @@ impl Multigrid {
             &[
                 ("OMEGA", OMEGA),
                 ("OVER_CORRECTION", OVER_CORRECTION),
-                ("INNER_CORRECTION", DEVICE_INNER_CORRECTION),
+                ("INNER_CORRECTION", INNER_CORRECTION),
                 ("LEFT_OUT", LEFT_OUT),
                 ("SINGULAR_ROW_SUM", SINGULAR_ROW_SUM),
                 ("PINNED_PIVOT", PINNED_PIVOT),
