@@ -5,9 +5,7 @@
 
 mod common;
 
-use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
-use tangent::gpu::passes::{Multigrid, Pcg, PcgLimits, PpeAssemble};
-use tangent::gpu::state::{GpuState, Scales};
+use tangent::gpu::passes::PcgLimits;
 
 #[test]
 fn device_iterations_do_not_grow_with_the_resolution() {
@@ -17,39 +15,28 @@ fn device_iterations_do_not_grow_with_the_resolution() {
     let mut counts = Vec::new();
     for across in [41u32, 121, 316] {
         let solver = common::cavity_after(2, &[&format!("resolution.particles={across}")]);
-        let (nl, gl) = solver.neighbourhood().unwrap();
-        let s = &solver.scene;
-        let nb = Neighbourhood::of(&solver, &nl, &gl);
-        let dt = solver.next_dt();
-        let div = divergence(&nb, &viscous(&nb, s.nu(), s.body_force, dt));
-        let scales = Scales::of(s);
-        let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
-        state.write_scalar(&ctx, &state.divergence, &div, scales.speed / scales.length);
-        // A cold start: the solve from zero, not from the last step's pressure.
-        state.write_scalar(&ctx, &state.pressure, &vec![0.0; div.len()], 1.0);
-        let assembly = PpeAssemble::new(&ctx, s.kernel.kind);
-        let bind = assembly.bind(&ctx, &state);
-        let pcg = Pcg::new(&ctx);
-        let bufs = pcg.buffers(&ctx, state.n_total).unwrap();
-        let pcg_bind = pcg.bind(&ctx, &state, &bufs);
-        let mg = Multigrid::new(&ctx, s, &state, &bufs).unwrap();
-        let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        assembly.record(&mut encoder, &bind, &state);
-        mg.record_levels(&mut encoder);
-        ctx.queue.submit([encoder.finish()]);
+        let d = common::device_system(&ctx, &solver, true);
         let limits = PcgLimits {
             tolerance: 1e-5,
             max_iterations: 200,
             check_every: 1,
         };
-        let report = pcg
-            .solve(&ctx, &state, &bufs, &pcg_bind, limits, Some(&mg))
+        let report = d
+            .pcg
+            .solve(
+                &ctx,
+                &d.state,
+                &d.buffers,
+                &d.bind,
+                limits,
+                Some(&d.multigrid),
+            )
             .unwrap();
         assert!(report.converged, "{across}: {report:?}");
         println!(
             "{across} x {across}: {} unknowns, {} levels, {} iterations",
-            div.len(),
-            mg.read_levels(&ctx).unwrap().len(),
+            solver.particles.len(),
+            d.multigrid.read_levels(&ctx).unwrap().len(),
             report.iterations
         );
         counts.push(report.iterations);

@@ -10,10 +10,9 @@ use tangent::Scene;
 use tangent::cpu::CpuSolver;
 use tangent::cpu::multigrid::{AggregateGrid, Multigrid as CpuMultigrid};
 use tangent::cpu::ppe::cholesky_solve;
-use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
 use tangent::gpu::GpuContext;
-use tangent::gpu::passes::{Multigrid, Pcg, PcgLimits, PpeAssemble};
-use tangent::gpu::state::{GpuState, Scales};
+use tangent::gpu::passes::PcgLimits;
+use tangent::gpu::state::Scales;
 
 fn shipped(name: &str, steps: usize) -> CpuSolver {
     let case = common::repo().join(format!("cases/{name}.toml"));
@@ -26,13 +25,8 @@ fn shipped(name: &str, steps: usize) -> CpuSolver {
 }
 
 fn check(ctx: &GpuContext, name: &str, solver: &CpuSolver) {
-    let (nl, gl) = solver.neighbourhood().unwrap();
     let s = &solver.scene;
-    let nb = Neighbourhood::of(solver, &nl, &gl);
-    let dt = solver.next_dt();
-    let v_star = viscous(&nb, s.nu(), s.body_force, dt);
-    let div = divergence(&nb, &v_star);
-    let sys = tangent::cpu::ppe::assemble(&nb, &div, dt, s.density, s.body_force);
+    let sys = common::pressure_system(solver);
     let exact = cholesky_solve(&sys.matrix, &sys.rhs).unwrap();
     let cpu = CpuMultigrid::new(
         &sys.matrix,
@@ -40,21 +34,8 @@ fn check(ctx: &GpuContext, name: &str, solver: &CpuSolver) {
         &AggregateGrid::for_scene(s),
     )
     .unwrap();
-
-    let scales = Scales::of(s);
-    let (l, u) = (scales.length, scales.speed);
-    let state = GpuState::upload(ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
-    state.write_scalar(ctx, &state.divergence, &div, u / l);
-    let assembly = PpeAssemble::new(ctx, s.kernel.kind);
-    let bind = assembly.bind(ctx, &state);
-    let pcg = Pcg::new(ctx);
-    let bufs = pcg.buffers(ctx, state.n_total).unwrap();
-    let pcg_bind = pcg.bind(ctx, &state, &bufs);
-    let mg = Multigrid::new(ctx, s, &state, &bufs).unwrap();
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    assembly.record(&mut encoder, &bind, &state);
-    mg.record_levels(&mut encoder);
-    ctx.queue.submit([encoder.finish()]);
+    let d = common::device_system(ctx, solver, false);
+    let (state, mg) = (&d.state, &d.multigrid);
 
     // Level 1's cells, level by level the stencils.
     let cells = mg.read_cells(ctx).unwrap();
@@ -91,10 +72,12 @@ fn check(ctx: &GpuContext, name: &str, solver: &CpuSolver) {
         max_iterations: 500,
         check_every: 1,
     };
-    let report = pcg
-        .solve(ctx, &state, &bufs, &pcg_bind, limits, Some(&mg))
+    let report = d
+        .pcg
+        .solve(ctx, state, &d.buffers, &d.bind, limits, Some(mg))
         .unwrap();
     assert!(report.converged, "{name}: {report:?}");
+    let u = Scales::of(s).speed;
     let p = state
         .read_scalar(ctx, &state.pressure, s.density * u * u)
         .unwrap();

@@ -231,3 +231,52 @@ pub fn relative_difference(x: &[f64], exact: &[f64]) -> f64 {
         .sqrt();
     diff / norm
 }
+
+/// The solver's next pressure system on the device: the state uploaded with the step's
+/// divergence (and, `cold`, a zero pressure to start the solve from instead of the last
+/// step's), the system assembled, the PCG's buffers and the multigrid's levels built.
+pub struct DeviceSystem {
+    pub state: tangent::gpu::state::GpuState,
+    pub pcg: tangent::gpu::passes::Pcg,
+    pub buffers: tangent::gpu::passes::PcgBuffers,
+    pub bind: wgpu::BindGroup,
+    pub multigrid: tangent::gpu::passes::Multigrid,
+}
+
+pub fn device_system(
+    ctx: &tangent::gpu::GpuContext,
+    solver: &tangent::cpu::CpuSolver,
+    cold: bool,
+) -> DeviceSystem {
+    use tangent::cpu::stages::{Neighbourhood, divergence, viscous};
+    use tangent::gpu::passes::{Multigrid, Pcg, PpeAssemble};
+    use tangent::gpu::state::{GpuState, Scales};
+    let (nl, gl) = solver.neighbourhood().unwrap();
+    let s = &solver.scene;
+    let nb = Neighbourhood::of(solver, &nl, &gl);
+    let dt = solver.next_dt();
+    let div = divergence(&nb, &viscous(&nb, s.nu(), s.body_force, dt));
+    let scales = Scales::of(s);
+    let state = GpuState::upload(ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
+    state.write_scalar(ctx, &state.divergence, &div, scales.speed / scales.length);
+    if cold {
+        state.write_scalar(ctx, &state.pressure, &vec![0.0; div.len()], 1.0);
+    }
+    let assembly = PpeAssemble::new(ctx, s.kernel.kind);
+    let assembly_bind = assembly.bind(ctx, &state);
+    let pcg = Pcg::new(ctx);
+    let buffers = pcg.buffers(ctx, state.n_total).unwrap();
+    let bind = pcg.bind(ctx, &state, &buffers);
+    let multigrid = Multigrid::new(ctx, s, &state, &buffers).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    assembly.record(&mut encoder, &assembly_bind, &state);
+    multigrid.record_levels(&mut encoder);
+    ctx.queue.submit([encoder.finish()]);
+    DeviceSystem {
+        state,
+        pcg,
+        buffers,
+        bind,
+        multigrid,
+    }
+}
