@@ -63,7 +63,7 @@ const PERFORMANCE: &str = "performance.md";
 const README: &str = "../README.md";
 
 /// Every table, in the order the documents hold them.
-pub const TABLES: [Table; 11] = [
+pub const TABLES: [Table; 12] = [
     Table {
         marker: "headline",
         doc: README,
@@ -128,6 +128,12 @@ pub const TABLES: [Table; 11] = [
         marker: "bench-gpu",
         doc: PERFORMANCE,
         folder: "bench-gpu",
+        render: bench,
+    },
+    Table {
+        marker: "bench-gpu-jacobi",
+        doc: PERFORMANCE,
+        folder: "bench-gpu-jacobi",
         render: bench,
     },
 ];

@@ -43,10 +43,10 @@ fn sort_and_lists_match_the_cpu() {
     search.record(&mut encoder);
     ctx.queue.submit([encoder.finish()]);
 
-    let order: Vec<u32> = buffers::read(&ctx, &search.order, p.len()).unwrap();
+    let order: Vec<u32> = buffers::read(&ctx, &search.sort.order, p.len()).unwrap();
     assert_eq!(order, grid.order(), "cell order");
     let cells = grid.start().len() - 1;
-    let start: Vec<u32> = buffers::read(&ctx, &search.cell_start, cells).unwrap();
+    let start: Vec<u32> = buffers::read(&ctx, &search.sort.cell_start, cells).unwrap();
     assert_eq!(start, grid.start()[..cells], "cell starts");
     assert_eq!(search.overflow(&ctx).unwrap(), 0);
 
@@ -103,7 +103,7 @@ fn reorder_gathers_the_fluid_in_cell_order() {
     let before: Vec<[f32; 2]> = buffers::read(&ctx, &state.position, n).unwrap();
     let v_before: Vec<[f32; 2]> = buffers::read(&ctx, &state.velocity, n).unwrap();
     let search = NeighbourSearch::new(&ctx, &scene, &state).unwrap();
-    let reorder = Reorder::new(&ctx, &state, &search.order).unwrap();
+    let reorder = Reorder::new(&ctx, &state, &search.sort.order).unwrap();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     search.record(&mut encoder);
     reorder.record(&mut encoder, &state);

@@ -125,7 +125,7 @@ impl Passes {
         let before = ctx.allocated();
         let kind = scene.kernel.kind;
         let search = NeighbourSearch::new(ctx, scene, state)?;
-        let reorder = Reorder::new(ctx, state, &search.order)?;
+        let reorder = Reorder::new(ctx, state, &search.sort.order)?;
         let ghosts = match scene.wall_treatment.ghost_rule() {
             Some(rule) if plan.has_ghosts() => Some(MbtGhosts::new(ctx, kind, state, rule)?),
             _ => None,

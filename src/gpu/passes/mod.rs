@@ -15,7 +15,7 @@ pub use fringe::{FringeForce, FringePass};
 pub use ghosts::MbtGhosts;
 pub use motion::{Advection, MaxSpeed, MeanVelocity, ShiftParams, Shifting};
 pub use multigrid::{DeviceLevel, Multigrid};
-pub use neighbours::{GridParams, NeighbourSearch, PrefixScan};
+pub use neighbours::{CellSort, GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgLimits, PcgParams, PpeAssemble};
 pub use reorder::Reorder;

@@ -2,15 +2,15 @@
 //! levels built every step and its V-cycle recorded between the CG's residual update and
 //! its next direction. CPU twin: [`crate::cpu::multigrid`], whose constants it takes.
 
-use super::{Binding, GridParams, PrefixScan, ROWS, bind_group, bind_group_layout, pipelines};
-use super::{PcgBuffers, dispatch, dispatch_workgroups, pipelines_with, workgroups_per_dimension};
+use super::{Binding, CellSort, GridParams, ROWS, bind_group, bind_group_layout};
+use super::{PcgBuffers, dispatch_workgroups, pipelines_with, workgroups_per_dimension};
 use crate::cpu::multigrid::{
     AggregateGrid, INNER_CORRECTION, LEFT_OUT, OMEGA, OVER_CORRECTION, PINNED_PIVOT,
     SINGULAR_ROW_SUM, STENCIL, level_dims,
 };
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
-use crate::gpu::state::{GpuState, Scales};
+use crate::gpu::state::GpuState;
 use crate::scene::Scene;
 use crate::sph::kernel::KernelKind;
 use bytemuck::{Pod, Zeroable};
@@ -79,26 +79,17 @@ struct Pipelines {
     coarsest_solve: wgpu::ComputePipeline,
 }
 
-/// The device's multigrid: the aggregate grid's cell sort (the neighbour search's
-/// `cell_keys`, `scatter` and `sort_cells` on that grid), the levels' stencils and inverse
+/// The device's multigrid: the aggregate grid's cell sort, the levels' stencils and inverse
 /// diagonals in `ops`, the levels' vectors and the coarsest factor in `work`.
 pub struct Multigrid {
     n: u32,
     per_dimension: u32,
-    cell_keys: wgpu::ComputePipeline,
-    scatter: wgpu::ComputePipeline,
-    sort_cells: wgpu::ComputePipeline,
-    sort_bind: wgpu::BindGroup,
-    scan: PrefixScan,
+    sort: CellSort,
     p: Pipelines,
     /// Bind group k pairs level k (0: the particles) with level k + 1; the last holds the
     /// coarsest level alone.
     binds: Vec<wgpu::BindGroup>,
     levels: Vec<LevelLayout>,
-    pub keys: wgpu::Buffer,
-    pub cell_start: wgpu::Buffer,
-    pub cursor: wgpu::Buffer,
-    pub order: wgpu::Buffer,
     pub ops: wgpu::Buffer,
     pub work: wgpu::Buffer,
     ops_len: usize,
@@ -115,77 +106,18 @@ impl Multigrid {
     ) -> Result<Multigrid, GpuError> {
         use Binding::*;
         let n = state.n_total;
-        let s = Scales::of(scene);
         let grid = AggregateGrid::for_scene(scene);
-        let (origin, cell, dims) = grid.layout();
-        let size = scene.domain.size() / s.length;
-        let first_cells = (dims[0] * dims[1]) as u32;
-        let grid_params = GridParams {
-            origin: [
-                ((origin.x - s.origin.x) / s.length) as f32,
-                ((origin.y - s.origin.y) / s.length) as f32,
-            ],
-            inv_cell: (s.length / cell) as f32,
-            support: (scene.kernel.support() / s.length) as f32,
-            dims: [dims[0] as u32, dims[1] as u32],
-            periodic: [
-                scene.domain.periodic[0] as u32,
-                scene.domain.periodic[1] as u32,
-            ],
-            size: [size.x as f32, size.y as f32],
-            n,
-            cells: first_cells,
-        };
-        // The neighbour search's layout and entry points, on the aggregate grid.
-        let sort_layout = bind_group_layout(
+        let layout = grid.layout();
+        let dims = layout.2;
+        // Level 1's cells are the aggregate grid's, sorted as the neighbour search sorts.
+        let (sort, _) = CellSort::new(
             ctx,
             "multigrid cells",
-            &[
-                Uniform, Read, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite,
-            ],
-        );
-        let mut sort = pipelines(
-            ctx,
-            "multigrid cells",
-            include_str!("../../../shaders/neighbours.wgsl"),
-            &sort_layout,
-            &["cell_keys", "scatter", "sort_cells"],
+            state,
+            GridParams::new(scene, layout, scene.kernel.support(), n),
             scene.kernel.kind,
-        )
-        .into_iter();
-        let mut next_sort = || sort.next().expect("one pipeline per entry point");
-        let (cell_keys, scatter, sort_cells) = (next_sort(), next_sort(), next_sort());
-        let none = wgpu::BufferUsages::empty();
-        let keys = buffers::storage(ctx, "multigrid keys", &vec![0u32; n as usize], none)?;
-        let cell_start = buffers::storage(
-            ctx,
-            "multigrid cell_start",
-            &vec![0u32; first_cells as usize],
-            none,
+            &[],
         )?;
-        let cursor = buffers::storage(
-            ctx,
-            "multigrid cursor",
-            &vec![0u32; first_cells as usize],
-            none,
-        )?;
-        let order = buffers::storage(ctx, "multigrid order", &vec![0u32; n as usize], none)?;
-        let grid_uniform = buffers::uniform(ctx, "multigrid grid", &grid_params);
-        let sort_bind = bind_group(
-            ctx,
-            "multigrid cells",
-            &sort_layout,
-            &[
-                &grid_uniform,
-                &state.position,
-                &keys,
-                &cell_start,
-                &cursor,
-                &order,
-                &state.neighbours,
-            ],
-        );
-        let scan = PrefixScan::new(ctx, &cell_start, first_cells)?;
 
         // The levels: stencils, then inverse diagonals, in `ops`; b, x, t in `work`.
         let all_dims = level_dims(dims);
@@ -305,10 +237,10 @@ impl Multigrid {
                         &state.coeff,
                         &state.neighbours,
                         pcg.vectors(),
-                        &keys,
-                        &cell_start,
-                        &cursor,
-                        &order,
+                        &sort.keys,
+                        &sort.cell_start,
+                        &sort.cursor,
+                        &sort.order,
                         &ops,
                         &work,
                     ],
@@ -318,18 +250,10 @@ impl Multigrid {
         Ok(Multigrid {
             n,
             per_dimension: workgroups_per_dimension(ctx),
-            cell_keys,
-            scatter,
-            sort_cells,
-            sort_bind,
-            scan,
+            sort,
             p,
             binds,
             levels,
-            keys,
-            cell_start,
-            cursor,
-            order,
             ops,
             work,
             ops_len,
@@ -361,30 +285,7 @@ impl Multigrid {
     /// Builds the levels from the assembled system: the cell sort of the particles, the
     /// Galerkin stencils level after level, the coarsest level's factorisation.
     pub fn record_levels(&self, encoder: &mut wgpu::CommandEncoder) {
-        encoder.clear_buffer(&self.cell_start, 0, None);
-        encoder.clear_buffer(&self.cursor, 0, None);
-        let per_particle = self.n.div_ceil(WORKGROUP).max(1);
-        dispatch(
-            encoder,
-            "multigrid cell keys",
-            &self.sort_bind,
-            self.per_dimension,
-            &[(&self.cell_keys, per_particle)],
-        );
-        self.scan.record(encoder);
-        dispatch(
-            encoder,
-            "multigrid cell sort",
-            &self.sort_bind,
-            self.per_dimension,
-            &[
-                (&self.scatter, per_particle),
-                (
-                    &self.sort_cells,
-                    self.levels[0].cells().div_ceil(WORKGROUP).max(1),
-                ),
-            ],
-        );
+        self.sort.record(encoder);
         let p = &self.p;
         let mut steps = vec![(0, &p.galerkin_particles, self.levels[0].cells())];
         for k in 1..self.levels.len() {
@@ -423,7 +324,7 @@ impl Multigrid {
 
     /// Each particle's level-1 cell, as the last build binned it.
     pub fn read_cells(&self, ctx: &GpuContext) -> Result<Vec<u32>, GpuError> {
-        buffers::read(ctx, &self.keys, self.n as usize)
+        buffers::read(ctx, &self.sort.keys, self.n as usize)
     }
 
     /// The coarse levels as the last build left them, level 1 first.

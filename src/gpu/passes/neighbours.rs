@@ -117,41 +117,18 @@ impl PrefixScan {
     }
 }
 
-/// The device's cell sort and neighbour lists, writing the compressed rows of
-/// `state.neighbours`.
-pub struct NeighbourSearch {
-    pub params: GridParams,
-    cell_keys: wgpu::ComputePipeline,
-    scatter: wgpu::ComputePipeline,
-    sort_cells: wgpu::ComputePipeline,
-    count_lists: wgpu::ComputePipeline,
-    fill_lists: wgpu::ComputePipeline,
-    bind: wgpu::BindGroup,
-    scan: PrefixScan,
-    row_scan: PrefixScan,
-    per_dimension: u32,
-    /// Entries `state.neighbours` holds, offsets included.
-    room: u64,
-    pub keys: wgpu::Buffer,
-    pub cell_start: wgpu::Buffer,
-    pub cursor: wgpu::Buffer,
-    pub order: wgpu::Buffer,
-    neighbours: wgpu::Buffer,
-}
-
-impl NeighbourSearch {
+impl GridParams {
+    /// The grid of `dims` cells of side `cell` from `origin` (SI), for the `n` particles of
+    /// a scene, in the device's units.
     pub fn new(
-        ctx: &GpuContext,
         scene: &Scene,
-        state: &GpuState,
-    ) -> Result<NeighbourSearch, GpuError> {
-        use Binding::*;
+        (origin, cell, dims): (glam::DVec2, f64, [usize; 2]),
+        support: f64,
+        n: u32,
+    ) -> GridParams {
         let s = Scales::of(scene);
-        let support = scene.kernel.support();
-        let (origin, cell, dims) = CellGrid::layout(&scene.domain, support);
-        let cells = (dims[0] * dims[1]) as u32;
         let size = scene.domain.size() / s.length;
-        let params = GridParams {
+        GridParams {
             origin: [
                 ((origin.x - s.origin.x) / s.length) as f32,
                 ((origin.y - s.origin.y) / s.length) as f32,
@@ -164,45 +141,80 @@ impl NeighbourSearch {
                 scene.domain.periodic[1] as u32,
             ],
             size: [size.x as f32, size.y as f32],
-            n: state.n_total,
-            cells,
-        };
+            n,
+            cells: (dims[0] * dims[1]) as u32,
+        }
+    }
+}
+
+/// The cell sort of `shaders/neighbours.wgsl` on a grid: each particle's cell key, the
+/// cells' starts by prefix scan, the particles scattered into cell order and each cell's
+/// run sorted by index. The neighbour search sorts on the support's grid, the multigrid on
+/// its aggregate grid. CPU twin: [`crate::cpu::neighbours::CellGrid`].
+pub struct CellSort {
+    pub params: GridParams,
+    cell_keys: wgpu::ComputePipeline,
+    scatter: wgpu::ComputePipeline,
+    sort_cells: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    scan: PrefixScan,
+    per_dimension: u32,
+    pub keys: wgpu::Buffer,
+    pub cell_start: wgpu::Buffer,
+    pub cursor: wgpu::Buffer,
+    pub order: wgpu::Buffer,
+}
+
+impl CellSort {
+    /// The sort on `params`' grid of `state`'s positions, and the pipelines of `more`
+    /// entry points of the same shader, which share its bindings.
+    pub fn new(
+        ctx: &GpuContext,
+        label: &str,
+        state: &GpuState,
+        params: GridParams,
+        kind: KernelKind,
+        more: &[&str],
+    ) -> Result<(CellSort, Vec<wgpu::ComputePipeline>), GpuError> {
+        use Binding::*;
         let layout = bind_group_layout(
             ctx,
-            "neighbours",
+            label,
             &[
                 Uniform, Read, ReadWrite, ReadWrite, ReadWrite, ReadWrite, ReadWrite,
             ],
         );
+        let names: Vec<&str> = ["cell_keys", "scatter", "sort_cells"]
+            .into_iter()
+            .chain(more.iter().copied())
+            .collect();
         let mut p = pipelines(
             ctx,
-            "neighbours",
+            label,
             include_str!("../../../shaders/neighbours.wgsl"),
             &layout,
-            &[
-                "cell_keys",
-                "scatter",
-                "sort_cells",
-                "count_lists",
-                "fill_lists",
-            ],
-            scene.kernel.kind,
+            &names,
+            kind,
         );
-        let fill_lists = p.pop().expect("entry");
-        let count_lists = p.pop().expect("entry");
+        let rest = p.split_off(3);
         let sort_cells = p.pop().expect("entry");
         let scatter = p.pop().expect("entry");
         let cell_keys = p.pop().expect("entry");
         let none = wgpu::BufferUsages::empty();
-        let n = state.n_total as usize;
-        let uniform = buffers::uniform(ctx, "grid params", &params);
-        let keys = buffers::storage(ctx, "keys", &vec![0u32; n], none)?;
-        let cell_start = buffers::storage(ctx, "cell_start", &vec![0u32; cells as usize], none)?;
-        let cursor = buffers::storage(ctx, "cursor", &vec![0u32; cells as usize], none)?;
-        let order = buffers::storage(ctx, "order", &vec![0u32; n], none)?;
+        let (n, cells) = (params.n as usize, params.cells as usize);
+        let uniform = buffers::uniform(ctx, &format!("{label} grid"), &params);
+        let keys = buffers::storage(ctx, &format!("{label} keys"), &vec![0u32; n], none)?;
+        let cell_start = buffers::storage(
+            ctx,
+            &format!("{label} cell_start"),
+            &vec![0u32; cells],
+            none,
+        )?;
+        let cursor = buffers::storage(ctx, &format!("{label} cursor"), &vec![0u32; cells], none)?;
+        let order = buffers::storage(ctx, &format!("{label} order"), &vec![0u32; n], none)?;
         let bind = bind_group(
             ctx,
-            "neighbours",
+            label,
             &layout,
             &[
                 &uniform,
@@ -214,33 +226,32 @@ impl NeighbourSearch {
                 &state.neighbours,
             ],
         );
-        let scan = PrefixScan::new(ctx, &cell_start, cells)?;
-        let row_scan = PrefixScan::new(ctx, &state.neighbours, state.n_total + 1)?;
-        Ok(NeighbourSearch {
+        let scan = PrefixScan::new(ctx, &cell_start, params.cells)?;
+        let sort = CellSort {
             params,
             cell_keys,
             scatter,
             sort_cells,
-            count_lists,
-            fill_lists,
             bind,
             scan,
-            row_scan,
             per_dimension: workgroups_per_dimension(ctx),
-            room: state.neighbours.size() / 4,
             keys,
             cell_start,
             cursor,
             order,
-            neighbours: state.neighbours.clone(),
-        })
+        };
+        Ok((sort, rest))
+    }
+
+    /// The bindings that `new`'s further entry points take.
+    pub fn bind(&self) -> &wgpu::BindGroup {
+        &self.bind
     }
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.clear_buffer(&self.cell_start, 0, None);
         encoder.clear_buffer(&self.cursor, 0, None);
-        let (n, cells) = (self.params.n, self.params.cells);
-        let per_particle = n.div_ceil(WORKGROUP).max(1);
+        let per_particle = self.params.n.div_ceil(WORKGROUP).max(1);
         dispatch(
             encoder,
             "cell_keys",
@@ -251,20 +262,83 @@ impl NeighbourSearch {
         self.scan.record(encoder);
         dispatch(
             encoder,
-            "neighbour lists",
+            "cell sort",
             &self.bind,
             self.per_dimension,
             &[
                 (&self.scatter, per_particle),
-                (&self.sort_cells, cells.div_ceil(WORKGROUP).max(1)),
-                (&self.count_lists, (n + 1).div_ceil(64)),
+                (
+                    &self.sort_cells,
+                    self.params.cells.div_ceil(WORKGROUP).max(1),
+                ),
             ],
+        );
+    }
+}
+
+/// The device's cell sort and neighbour lists, writing the compressed rows of
+/// `state.neighbours`.
+pub struct NeighbourSearch {
+    pub sort: CellSort,
+    count_lists: wgpu::ComputePipeline,
+    fill_lists: wgpu::ComputePipeline,
+    row_scan: PrefixScan,
+    per_dimension: u32,
+    /// Entries `state.neighbours` holds, offsets included.
+    room: u64,
+    neighbours: wgpu::Buffer,
+}
+
+impl NeighbourSearch {
+    pub fn new(
+        ctx: &GpuContext,
+        scene: &Scene,
+        state: &GpuState,
+    ) -> Result<NeighbourSearch, GpuError> {
+        let support = scene.kernel.support();
+        let params = GridParams::new(
+            scene,
+            CellGrid::layout(&scene.domain, support),
+            support,
+            state.n_total,
+        );
+        let (sort, mut p) = CellSort::new(
+            ctx,
+            "neighbours",
+            state,
+            params,
+            scene.kernel.kind,
+            &["count_lists", "fill_lists"],
+        )?;
+        let fill_lists = p.pop().expect("entry");
+        let count_lists = p.pop().expect("entry");
+        let row_scan = PrefixScan::new(ctx, &state.neighbours, state.n_total + 1)?;
+        Ok(NeighbourSearch {
+            sort,
+            count_lists,
+            fill_lists,
+            row_scan,
+            per_dimension: workgroups_per_dimension(ctx),
+            room: state.neighbours.size() / 4,
+            neighbours: state.neighbours.clone(),
+        })
+    }
+
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.sort.record(encoder);
+        let n = self.sort.params.n;
+        dispatch(
+            encoder,
+            "neighbour lists",
+            self.sort.bind(),
+            self.per_dimension,
+            &[(&self.count_lists, (n + 1).div_ceil(64))],
         );
         self.row_scan.record(encoder);
         dispatch(
             encoder,
             "neighbour rows",
-            &self.bind,
+            self.sort.bind(),
             self.per_dimension,
             &[(&self.fill_lists, n.div_ceil(64).max(1))],
         );
@@ -272,13 +346,13 @@ impl NeighbourSearch {
 
     /// Whether rows of `total` entries fit the buffer.
     pub fn fits(&self, total: u32) -> bool {
-        self.params.n as u64 + 1 + total as u64 <= self.room
+        self.sort.params.n as u64 + 1 + total as u64 <= self.room
     }
 
     /// The rows' total of the last search where it did not fit the buffer (then no row was
     /// written), 0 where it did.
     pub fn overflow(&self, ctx: &GpuContext) -> Result<u32, GpuError> {
-        let n = self.params.n as usize;
+        let n = self.sort.params.n as usize;
         let total = buffers::read::<u32>(ctx, &self.neighbours, n + 1)?[n];
         Ok(if self.fits(total) { 0 } else { total })
     }
