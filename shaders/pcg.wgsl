@@ -77,7 +77,11 @@ fn tree(lid: u32) {
     workgroupBarrier();
 }
 
-fn write_partials(lid: u32, group: u32) {
+// This workgroup's partial sums of three terms (one per thread) into `partials`.
+fn write_partials(lid: u32, group: u32, a: f32, b: f32, c: f32) {
+    sa[lid] = a;
+    sb[lid] = b;
+    sc[lid] = c;
     tree(lid);
     // The grid may hold a few workgroups past the count (spread over y): they write nothing.
     if lid == 0u && group < pp.groups {
@@ -107,10 +111,9 @@ fn sum_partials(lid: u32) {
 fn sums(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = flat_index(gid, nwg, WG);
     let inside = i < pp.n;
-    sa[lid.x] = select(0.0, rhs[i], inside);
-    sb[lid.x] = select(0.0, vectors[xv(i)], inside);
-    sc[lid.x] = 0.0;
-    write_partials(lid.x, flat_group(wid, nwg));
+    let b = select(0.0, rhs[i], inside);
+    let x = select(0.0, vectors[xv(i)], inside);
+    write_partials(lid.x, flat_group(wid, nwg), b, x, 0.0);
 }
 
 @compute @workgroup_size(256)
@@ -149,10 +152,7 @@ fn start(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocatio
         rr = r * r;
         bb = rhs[i] * rhs[i];
     }
-    sa[lid.x] = rz;
-    sb[lid.x] = rr;
-    sc[lid.x] = bb;
-    write_partials(lid.x, flat_group(wid, nwg));
+    write_partials(lid.x, flat_group(wid, nwg), rz, rr, bb);
 }
 
 @compute @workgroup_size(256)
@@ -175,10 +175,7 @@ fn matvec(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocati
         vectors[qv(i)] = q;
         dq = vectors[dv(i)] * q;
     }
-    sa[lid.x] = dq;
-    sb[lid.x] = 0.0;
-    sc[lid.x] = 0.0;
-    write_partials(lid.x, flat_group(wid, nwg));
+    write_partials(lid.x, flat_group(wid, nwg), dq, 0.0, 0.0);
 }
 
 @compute @workgroup_size(256)
@@ -206,10 +203,7 @@ fn update(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocati
         rz = r * z;
         rr = r * r;
     }
-    sa[lid.x] = rz;
-    sb[lid.x] = rr;
-    sc[lid.x] = 0.0;
-    write_partials(lid.x, flat_group(wid, nwg));
+    write_partials(lid.x, flat_group(wid, nwg), rz, rr, 0.0);
 }
 
 @compute @workgroup_size(256)
@@ -258,10 +252,7 @@ fn start_direction(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local
         rr = r * r;
         bb = rhs[i] * rhs[i];
     }
-    sa[lid.x] = rz;
-    sb[lid.x] = rr;
-    sc[lid.x] = bb;
-    write_partials(lid.x, flat_group(wid, nwg));
+    write_partials(lid.x, flat_group(wid, nwg), rz, rr, bb);
 }
 
 // x += alpha d, r -= alpha q.
@@ -286,8 +277,5 @@ fn rz_partials(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_inv
         rz = r * vectors[zv(i)];
         rr = r * r;
     }
-    sa[lid.x] = rz;
-    sb[lid.x] = rr;
-    sc[lid.x] = 0.0;
-    write_partials(lid.x, flat_group(wid, nwg));
+    write_partials(lid.x, flat_group(wid, nwg), rz, rr, 0.0);
 }
