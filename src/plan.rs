@@ -2,7 +2,7 @@
 //! (DESIGN.md §3). Both backends execute the same plan.
 
 use crate::scene::Scene;
-use crate::scene::case::WallTreatment;
+use crate::scene::case::{Scheme, WallTreatment};
 use std::fmt;
 
 /// One stage of a step, in the order a step runs them.
@@ -16,6 +16,9 @@ pub enum Stage {
     MbtGhosts,
     /// Single-tangent ghosts (Morris et al. 1997), the rival `single-tangent` treatment.
     SingleTangentGhosts,
+    /// WCSPH: the Tait pressure of every fluid particle from its density, and the wall
+    /// particles' pressure and density from the fluid around them.
+    EquationOfState,
     /// Lennard-Jones wall repulsion in the predictor (seed Eq. 16).
     LennardJonesForce,
     /// Monaghan's boundary force in the predictor (seed Eqs. 17-19).
@@ -33,6 +36,10 @@ pub enum Stage {
     PressureSolve,
     /// v = v* - dt grad p / rho.
     Projection,
+    /// WCSPH: v = v* - dt sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2) grad_i W_ij.
+    PressureForce,
+    /// WCSPH: rho += dt drho/dt, continuity with delta-SPH density diffusion.
+    Continuity,
     /// Fickian particle shifting (Lind et al. 2012).
     Shifting,
     /// r += dt v, with the wall-crossing guard.
@@ -53,6 +60,7 @@ impl Stage {
             Stage::WallTangents => "wall-tangents",
             Stage::MbtGhosts => "mbt-ghosts",
             Stage::SingleTangentGhosts => "single-tangent-ghosts",
+            Stage::EquationOfState => "equation-of-state",
             Stage::LennardJonesForce => "lennard-jones-force",
             Stage::MonaghanForce => "monaghan-force",
             Stage::Viscous => "viscous",
@@ -61,6 +69,8 @@ impl Stage {
             Stage::Fringe => "fringe",
             Stage::PressureSolve => "pressure-solve",
             Stage::Projection => "projection",
+            Stage::PressureForce => "pressure-force",
+            Stage::Continuity => "continuity",
             Stage::Shifting => "shifting",
             Stage::Advection => "advection",
             Stage::SpecularReflection => "specular-reflection",
@@ -121,6 +131,16 @@ impl Plan {
             ),
             _ => {}
         }
+        if scene.scheme == Scheme::Wcsph {
+            add(
+                Stage::EquationOfState,
+                Cadence::EveryStep,
+                format!(
+                    "scheme = WCSPH: Tait, gamma = 7, c0 = {} m/s",
+                    scene.sound_speed
+                ),
+            );
+        }
         if scene.viscosity > 0.0 {
             add(
                 Stage::Viscous,
@@ -173,16 +193,35 @@ impl Plan {
                 _ => {}
             }
         }
-        add(
-            Stage::PressureSolve,
-            Cadence::EveryStep,
-            "scheme = ISPH".into(),
-        );
-        add(
-            Stage::Projection,
-            Cadence::EveryStep,
-            "scheme = ISPH".into(),
-        );
+        match scene.scheme {
+            Scheme::Isph => {
+                add(
+                    Stage::PressureSolve,
+                    Cadence::EveryStep,
+                    "scheme = ISPH".into(),
+                );
+                add(
+                    Stage::Projection,
+                    Cadence::EveryStep,
+                    "scheme = ISPH".into(),
+                );
+            }
+            Scheme::Wcsph => {
+                add(
+                    Stage::PressureForce,
+                    Cadence::EveryStep,
+                    "scheme = WCSPH".into(),
+                );
+                add(
+                    Stage::Continuity,
+                    Cadence::EveryStep,
+                    format!(
+                        "scheme = WCSPH, density diffusion delta = {}",
+                        scene.density_diffusion
+                    ),
+                );
+            }
+        }
         if scene.shifting > 0.0 {
             add(
                 Stage::Shifting,
@@ -230,6 +269,12 @@ impl Plan {
         self.has(Stage::MbtGhosts) || self.has(Stage::SingleTangentGhosts)
     }
 
+    /// The pressure comes from a pressure Poisson equation (ISPH), whose storage the
+    /// backends then allocate.
+    pub fn has_pressure_solve(&self) -> bool {
+        self.has(Stage::PressureSolve)
+    }
+
     /// A rival treatment's wall repulsion.
     pub fn has_wall_force(&self) -> bool {
         self.has(Stage::LennardJonesForce) || self.has(Stage::MonaghanForce)
@@ -245,7 +290,7 @@ impl fmt::Display for Plan {
             };
             writeln!(
                 f,
-                "{:>2}. {:<15} {:<11} {}",
+                "{:>2}. {:<21} {:<11} {}",
                 k + 1,
                 s.stage.name(),
                 cadence,

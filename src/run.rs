@@ -239,6 +239,7 @@ impl Frames<'_> {
             backend.particles()?,
             t,
             self.scene.vtk_format,
+            self.scene.scheme == crate::scene::case::Scheme::Wcsph,
         )?;
         st.frames.push((t, name));
         vtk::write_pvd(
@@ -393,6 +394,7 @@ fn summarise(
     let mut summary = Summary {
         case: scene.name.clone(),
         backend: backend.name(),
+        scheme: scene.scheme,
         preconditioner: scene.preconditioner,
         adapter: backend.adapter(),
         reynolds: scene.reynolds(),
@@ -426,6 +428,14 @@ fn summarise(
     summary.fluid_particles = p.n_fluid;
     summary.wall_particles = p.n_wall();
     summary.kinetic_energy_j_per_m = p.kinetic_energy();
+    if scene.scheme == crate::scene::case::Scheme::Wcsph {
+        summary.density_error_max = Some(
+            p.density[..p.n_fluid]
+                .iter()
+                .map(|rho| (rho / scene.density - 1.0).abs())
+                .fold(0.0, f64::max),
+        );
+    }
     summary.particle_steps_per_s = if wall_time > 0.0 {
         (p.len() as f64 * steps as f64) / wall_time
     } else {

@@ -7,7 +7,8 @@ use serde_reflection::{ContainerFormat, Format, Registry, Tracer, TracerConfig};
 use std::collections::BTreeMap;
 use tangent::Scene;
 use tangent::scene::case::{
-    CaseFile, Preconditioner, ReferenceData, ShapeKind, SideCondition, VtkFormat, WallTreatment,
+    CaseFile, Preconditioner, ReferenceData, Scheme, ShapeKind, SideCondition, VtkFormat,
+    WallTreatment,
 };
 use tangent::scene::keys::{self, Key, Kind, WhenAbsent};
 use tangent::sph::boundary::WallCondition;
@@ -32,6 +33,7 @@ fn traced() -> Registry {
     tracer.trace_simple_type::<ShapeKind>().unwrap();
     tracer.trace_simple_type::<WallTreatment>().unwrap();
     tracer.trace_simple_type::<Preconditioner>().unwrap();
+    tracer.trace_simple_type::<Scheme>().unwrap();
     tracer.trace_simple_type::<VtkFormat>().unwrap();
     tracer.trace_simple_type::<ReferenceData>().unwrap();
     tracer

@@ -80,3 +80,41 @@ fn only_a_case_with_a_fringe_pays_for_it() {
     let channel = load("poiseuille");
     assert!(!channel.has(Stage::Fringe));
 }
+
+#[test]
+fn a_wcsph_plan_has_no_pressure_solve_and_holds_no_pressure_system() {
+    let wcsph = common::cavity(&["sph.scheme=\"wcsph\"", "resolution.particles=21"]);
+    let plan = Plan::for_scene(&wcsph);
+    for s in [Stage::PressureSolve, Stage::Projection] {
+        assert!(!plan.has(s), "{s:?} in a WCSPH plan");
+    }
+    let order: Vec<Stage> = plan.stages.iter().map(|s| s.stage).collect();
+    let pos = |s: Stage| {
+        order
+            .iter()
+            .position(|x| *x == s)
+            .unwrap_or_else(|| panic!("{s:?} missing"))
+    };
+    assert!(pos(Stage::MbtGhosts) < pos(Stage::EquationOfState));
+    assert!(pos(Stage::EquationOfState) < pos(Stage::Viscous));
+    assert!(pos(Stage::Viscous) < pos(Stage::PressureForce));
+    assert!(pos(Stage::PressureForce) < pos(Stage::Continuity));
+    assert!(pos(Stage::Continuity) < pos(Stage::Shifting));
+    let isph = Plan::for_scene(&common::cavity(&[]));
+    for s in [
+        Stage::EquationOfState,
+        Stage::PressureForce,
+        Stage::Continuity,
+    ] {
+        assert!(!isph.has(s), "{s:?} in an ISPH plan");
+    }
+
+    let mut solver = tangent::cpu::CpuSolver::new(wcsph);
+    let mut isph = tangent::cpu::CpuSolver::new(common::cavity(&["resolution.particles=21"]));
+    for _ in 0..3 {
+        assert_eq!(solver.step().expect("a WCSPH step").pcg.iterations, 0);
+        isph.step().expect("an ISPH step");
+    }
+    assert!(!solver.holds_pressure_system());
+    assert!(isph.holds_pressure_system());
+}

@@ -92,6 +92,36 @@ fn assert_bitwise_equal(a: &Particles, b: &Particles) {
     assert!(bits(&a.velocity) == bits(&b.velocity), "velocities differ");
     let p = |v: &[f64]| -> Vec<u64> { v.iter().map(|x| x.to_bits()).collect() };
     assert!(p(&a.pressure) == p(&b.pressure), "pressures differ");
+    assert!(p(&a.density) == p(&b.density), "densities differ");
+}
+
+#[test]
+fn wcsph_cavity_resumed_after_max_steps_is_bit_identical() {
+    let scene = common::cavity(&[
+        "resolution.particles=21",
+        "output.interval=10.0",
+        "sph.scheme=\"wcsph\"",
+    ]);
+    let full = common::scratch("resume-wcsph-full");
+    let part = common::scratch("resume-wcsph-part");
+    let a = run_to(&scene, &full, 90, false);
+    run_to(&scene, &part, 37, false);
+    let b = run_to(&scene, &part, 90, true);
+    assert!(b.resumed);
+    assert_eq!(
+        (a.steps, a.simulated_time_s.to_bits()),
+        (b.steps, b.simulated_time_s.to_bits())
+    );
+    let (sa, ta, pa) = state(&scene, &full);
+    let (sb, tb, pb) = state(&scene, &part);
+    assert_eq!((sa, ta), (sb, tb));
+    assert!(
+        pa.density[..pa.n_fluid]
+            .iter()
+            .any(|rho| *rho != scene.density),
+        "the density moved off rho0"
+    );
+    assert_bitwise_equal(&pa, &pb);
 }
 
 #[test]

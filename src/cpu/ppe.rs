@@ -296,6 +296,15 @@ pub struct PcgReport {
     pub converged: bool,
 }
 
+impl PcgReport {
+    /// A step that solves no pressure equation (WCSPH): no iterations, nothing left over.
+    pub const NO_SOLVE: PcgReport = PcgReport {
+        iterations: 0,
+        relative_residual: 0.0,
+        converged: true,
+    };
+}
+
 /// Jacobi-preconditioned CG on A x = b, starting from `x` (warm start): the twin of the
 /// GPU's solve. The mean of `b` is removed first and the mean of `x` after, as the system
 /// is singular by constants.

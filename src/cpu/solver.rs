@@ -12,6 +12,7 @@ use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
 use crate::sph::drive::FlowDrive;
 use crate::sph::wall_force::WallForce;
+use crate::sph::wcsph::{ContinuityParams, Tait};
 use crate::state::SolverState;
 use glam::DVec2;
 use rayon::prelude::*;
@@ -21,6 +22,8 @@ use std::time::Instant;
 #[derive(Clone, Debug)]
 pub struct StepReport {
     pub dt: f64,
+    /// The pressure solve's report; a plan without a solve (WCSPH) reports
+    /// [`PcgReport::NO_SOLVE`].
     pub pcg: PcgReport,
     /// Fluid particles the wall-crossing guard put back this step.
     pub wall_crossings: usize,
@@ -147,6 +150,12 @@ impl CpuSolver {
         s
     }
 
+    /// Whether the solver holds a pressure system (kept from step to step for its memory):
+    /// only a plan with a pressure solve makes one.
+    pub fn holds_pressure_system(&self) -> bool {
+        self.spare_system.is_some()
+    }
+
     /// The flow drive's integral term, where the plan has a drive.
     pub fn drive_integral(&self) -> Option<f64> {
         self.drive.map(|d| d.integral)
@@ -257,7 +266,6 @@ impl CpuSolver {
         lap(Stage::TimeStep.name());
         let s = &self.scene;
         let step = self.steps + 1;
-        let rho = s.density;
         let mut force = if self.plan.has(Stage::BodyForce) {
             s.body_force
         } else {
@@ -273,6 +281,14 @@ impl CpuSolver {
         } else {
             0.0
         };
+        if self.plan.has(Stage::EquationOfState) {
+            let (pressure, density) =
+                stages::equation_of_state(&self.particles, &nl, &s.kernel, Tait::of(s), force);
+            self.particles.pressure = pressure;
+            self.particles.density = density;
+            lap(Stage::EquationOfState.name());
+        }
+        let s = &self.scene;
         let nb = Neighbourhood::of(self, &nl, &gl);
         let limit = s.blow_up_speed;
         let finite = |v: &[DVec2], stage: &'static str| match v
@@ -328,59 +344,44 @@ impl CpuSolver {
         if fringe.is_some() {
             lap(Stage::Fringe.name());
         }
-        let div = stages::divergence(&nb, &v_star);
-        lap("divergence");
-        let system = ppe::assemble_into(&nb, &div, dt, rho, force, spare_system);
-        lap("ppe-assemble");
-        let mut pressure = self.particles.pressure.clone();
-        // Coarse levels that cannot be built leave the solve to Jacobi alone: the same
-        // answer, in more iterations; the report says why.
-        let cell = ppe::AGGREGATE_SPACINGS * s.dx;
-        let position = &self.particles.position;
-        let (two_level, multigrid) = match s.preconditioner {
-            Preconditioner::Jacobi => (None, None),
-            Preconditioner::TwoLevel => (
-                Some(ppe::CoarseCorrection::new(&system.matrix, position, cell)),
-                None,
-            ),
-            Preconditioner::Multigrid => {
-                let grid = AggregateGrid::for_scene(s);
-                (None, Some(Multigrid::new(&system.matrix, position, &grid)))
-            }
-        };
-        let preconditioning = match (&two_level, &multigrid) {
-            (Some(Ok(c)), _) => Preconditioning::TwoLevel(c),
-            (_, Some(Ok(m))) => Preconditioning::Multigrid(m),
-            _ => Preconditioning::Jacobi,
-        };
-        let coarse_fallback = match (&two_level, &multigrid) {
-            (Some(Err(why)), _) | (_, Some(Err(why))) => Some(why.clone()),
-            _ => None,
-        };
-        match s.preconditioner {
-            Preconditioner::Jacobi => {}
-            Preconditioner::TwoLevel => lap("two-level-setup"),
-            Preconditioner::Multigrid => lap("multigrid-setup"),
-        }
-        let pcg = ppe::pcg_preconditioned(
-            &system.matrix,
-            &system.rhs,
-            &mut pressure,
-            preconditioning,
-            s.tolerance,
-            s.max_iterations,
-        );
-        if let Some(particle) = pressure.par_iter().position_first(|x| !x.is_finite()) {
-            return Err(StepError::NonFinite {
-                step,
-                particle,
-                stage: "pressure-solve",
-            });
-        }
-        lap(Stage::PressureSolve.name());
-        let mut v = stages::projection(&nb, &v_star, &pressure, rho, force, dt);
-        check(&v, "projection")?;
-        lap(Stage::Projection.name());
+        let (mut v, pressure, density, pcg, coarse_fallback, system) =
+            if self.plan.has_pressure_solve() {
+                let (v, pressure, pcg, coarse_fallback, system) =
+                    pressure_solve(s, &nb, &v_star, dt, force, spare_system, &mut lap, step)?;
+                (v, pressure, None, pcg, coarse_fallback, Some(system))
+            } else {
+                let tait = Tait::of(s);
+                let v = stages::pressure_force(&nb, &v_star, tait, force, dt);
+                lap(Stage::PressureForce.name());
+                let density = stages::continuity(&nb, &v, ContinuityParams::of(s), tait, force, dt);
+                if let Some(particle) = density
+                    .par_iter()
+                    .position_first(|x| !(x.is_finite() && *x > 0.0))
+                {
+                    return Err(StepError::NonFinite {
+                        step,
+                        particle,
+                        stage: Stage::Continuity.name(),
+                    });
+                }
+                lap(Stage::Continuity.name());
+                (
+                    v,
+                    self.particles.pressure.clone(),
+                    Some(density),
+                    PcgReport::NO_SOLVE,
+                    None,
+                    None,
+                )
+            };
+        check(
+            &v,
+            if system.is_some() {
+                "projection"
+            } else {
+                "pressure-force"
+            },
+        )?;
         let shift = if self.plan.has(Stage::Shifting) {
             let max_speed = max_speed(&v);
             let shift = stages::shifting(&nb, &mut v, stages::ShiftParams::of(s), max_speed, dt);
@@ -397,11 +398,14 @@ impl CpuSolver {
         p.position = position;
         p.velocity = v;
         p.pressure = pressure;
+        if let Some(density) = density {
+            p.density = density;
+        }
         self.time += dt;
         self.steps = step;
         self.forcing = forcing;
         self.spare_lists = Some(nl);
-        self.spare_system = Some(system);
+        self.spare_system = system;
         lap(Stage::Advection.name());
         Ok(StepReport {
             dt,
@@ -410,6 +414,86 @@ impl CpuSolver {
             coarse_fallback,
         })
     }
+}
+
+/// What the ISPH pressure solve gives a step: the velocity, the pressure, the solve's
+/// report, why coarse levels fell back to Jacobi (where they did), and the system for the
+/// next step to reuse.
+type Projected = (
+    Vec<DVec2>,
+    Vec<f64>,
+    PcgReport,
+    Option<String>,
+    ppe::PressureSystem,
+);
+
+/// The pressure solve and the projection (ISPH): the PPE assembled from div v*, solved,
+/// and v = v* - dt grad p / rho.
+#[allow(clippy::too_many_arguments)]
+fn pressure_solve(
+    s: &Scene,
+    nb: &Neighbourhood,
+    v_star: &[DVec2],
+    dt: f64,
+    force: DVec2,
+    spare_system: Option<ppe::PressureSystem>,
+    lap: &mut impl FnMut(&'static str),
+    step: u64,
+) -> Result<Projected, StepError> {
+    let rho = s.density;
+    let div = stages::divergence(nb, v_star);
+    lap("divergence");
+    let system = ppe::assemble_into(nb, &div, dt, rho, force, spare_system);
+    lap("ppe-assemble");
+    let mut pressure = nb.particles.pressure.clone();
+    // Coarse levels that cannot be built leave the solve to Jacobi alone: the same
+    // answer, in more iterations; the report says why.
+    let cell = ppe::AGGREGATE_SPACINGS * s.dx;
+    let position = &nb.particles.position;
+    let (two_level, multigrid) = match s.preconditioner {
+        Preconditioner::Jacobi => (None, None),
+        Preconditioner::TwoLevel => (
+            Some(ppe::CoarseCorrection::new(&system.matrix, position, cell)),
+            None,
+        ),
+        Preconditioner::Multigrid => {
+            let grid = AggregateGrid::for_scene(s);
+            (None, Some(Multigrid::new(&system.matrix, position, &grid)))
+        }
+    };
+    let preconditioning = match (&two_level, &multigrid) {
+        (Some(Ok(c)), _) => Preconditioning::TwoLevel(c),
+        (_, Some(Ok(m))) => Preconditioning::Multigrid(m),
+        _ => Preconditioning::Jacobi,
+    };
+    let coarse_fallback = match (&two_level, &multigrid) {
+        (Some(Err(why)), _) | (_, Some(Err(why))) => Some(why.clone()),
+        _ => None,
+    };
+    match s.preconditioner {
+        Preconditioner::Jacobi => {}
+        Preconditioner::TwoLevel => lap("two-level-setup"),
+        Preconditioner::Multigrid => lap("multigrid-setup"),
+    }
+    let pcg = ppe::pcg_preconditioned(
+        &system.matrix,
+        &system.rhs,
+        &mut pressure,
+        preconditioning,
+        s.tolerance,
+        s.max_iterations,
+    );
+    if let Some(particle) = pressure.par_iter().position_first(|x| !x.is_finite()) {
+        return Err(StepError::NonFinite {
+            step,
+            particle,
+            stage: "pressure-solve",
+        });
+    }
+    lap(Stage::PressureSolve.name());
+    let v = stages::projection(nb, v_star, &pressure, rho, force, dt);
+    lap(Stage::Projection.name());
+    Ok((v, pressure, pcg, coarse_fallback, system))
 }
 
 /// The largest |v|: a maximum, so the same whatever order the threads take.

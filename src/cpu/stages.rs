@@ -1,5 +1,6 @@
 //! The stages of one CPU step, each the twin of a GPU pass of the same name
-//! (`viscous`, `divergence`, `projection`, `shifting`, `advection`).
+//! (`viscous`, `divergence`, `projection`, `equation_of_state`, `pressure_force`,
+//! `continuity`, `shifting`, `advection`).
 //!
 //! Every sum runs over the real neighbours (fluid and wall particles) and the MBT ghosts
 //! of the fluid particle; ghosts take their fields from their mother and wall particle.
@@ -13,6 +14,7 @@ use crate::sph::kernel::Kernel;
 use crate::sph::mbt::Ghost;
 use crate::sph::operators;
 use crate::sph::wall_force::WallForce;
+use crate::sph::wcsph::{ContinuityParams, Tait};
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
 
@@ -328,6 +330,164 @@ pub fn projection(
             } else {
                 v
             }
+        })
+        .collect()
+}
+
+/// Equation of state (WCSPH): the Tait pressure of every fluid particle from its density,
+/// and for every wall particle the Shepard average over its fluid neighbours of their
+/// pressure carried to it hydrostatically, p_j + rho0 F . (r_w - r_j), with the density
+/// the equation gives that pressure. Returns (pressure, density) of every particle.
+pub fn equation_of_state(
+    p: &Particles,
+    neighbours: &NeighbourLists,
+    kernel: &Kernel,
+    tait: Tait,
+    force: DVec2,
+) -> (Vec<f64>, Vec<f64>) {
+    let fluid: Vec<f64> = (0..p.n_fluid)
+        .into_par_iter()
+        .map(|i| tait.pressure(p.density[i] / tait.rho0 - 1.0))
+        .collect();
+    let walls: Vec<(f64, f64)> = (p.n_fluid..p.len())
+        .into_par_iter()
+        .map(|w| {
+            let row = neighbours.of(w);
+            let fluid_end = row.partition_point(|&j| (j as usize) < p.n_fluid);
+            let (sum, weight) = row[..fluid_end].iter().zip(neighbours.rij_of(w)).fold(
+                (0.0, 0.0),
+                |(sum, weight), (&j, &r)| {
+                    let wk = kernel.w(r.length());
+                    let pj = fluid[j as usize] + tait.rho0 * force.dot(r);
+                    (sum + wk * pj, weight + wk)
+                },
+            );
+            let pw = if weight > 0.0 { sum / weight } else { 0.0 };
+            (pw, tait.rho0 * (1.0 + tait.excess(pw)))
+        })
+        .collect();
+    let mut pressure = fluid;
+    let mut density = p.density[..p.n_fluid].to_vec();
+    for (pw, rho) in walls {
+        pressure.push(pw);
+        density.push(rho);
+    }
+    (pressure, density)
+}
+
+/// A ghost's pressure and density (WCSPH): its mother's, the pressure plus the hydrostatic
+/// offset under a body force and the density the equation of state gives it.
+#[inline]
+fn ghost_state(nb: &Neighbourhood, g: &Ghost, tait: Tait, force: DVec2) -> (f64, f64) {
+    let p = nb.particles;
+    let j = g.mother as usize;
+    if force == DVec2::ZERO {
+        return (p.pressure[j], p.density[j]);
+    }
+    let pg = p.pressure[j] + nb.ghost_pressure_offset(g, tait.rho0, force);
+    (pg, tait.rho0 * (1.0 + tait.excess(pg)))
+}
+
+/// The pressure force (WCSPH): v = v* - dt sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2)
+/// grad_i W_ij over real neighbours and ghosts, from the pressure and density of the
+/// state (the equation of state's), at fluid particles; wall particles keep their velocity.
+pub fn pressure_force(
+    nb: &Neighbourhood,
+    v_star: &[DVec2],
+    tait: Tait,
+    force: DVec2,
+    dt: f64,
+) -> Vec<DVec2> {
+    let p = nb.particles;
+    let terms = nb.terms();
+    v_star
+        .par_iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            if !p.is_fluid(i) {
+                return v;
+            }
+            let own = p.pressure[i] / (p.density[i] * p.density[i]);
+            let real = nb
+                .neighbours
+                .of(i)
+                .iter()
+                .zip(terms.grad_w(i))
+                .map(|(&j, &g)| {
+                    let j = j as usize;
+                    (g, p.mass[j], p.pressure[j], p.density[j])
+                });
+            let ghosts = nb.ghosts_of(i).iter().map(|g| {
+                let (pg, rho_g) = ghost_state(nb, g, tait, force);
+                (
+                    operators::grad_w(nb.kernel, g.offset),
+                    p.mass[g.mother as usize] * g.share,
+                    pg,
+                    rho_g,
+                )
+            });
+            let a = real
+                .chain(ghosts)
+                .fold(DVec2::ZERO, |acc, (g, m, pj, rho_j)| {
+                    acc - g * (m * (own + pj / (rho_j * rho_j)))
+                });
+            v + dt * a
+        })
+        .collect()
+}
+
+/// Continuity with delta-SPH density diffusion (WCSPH; Antuono et al. 2010, Marrone et
+/// al. 2011): rho += dt (-rho_i sum_j V_j (v_j - v_i) . grad_i W_ij + delta h c0 sum_j V_j
+/// psi_ij . grad_i W_ij), psi_ij = 2 (rho_j - rho_i) r_ji / |r_ij|^2, from the velocity `v`
+/// of the step's end. psi_ij . grad_i W_ij is the Laplacian's weight (rho_i - rho_j) times
+/// the pair's, with the same softening; the hydrostatic part of rho_j - rho_i is left out
+/// of it (see [`ContinuityParams::hydrostatic_excess`]). Returns the density of every
+/// particle (wall particles keep theirs).
+pub fn continuity(
+    nb: &Neighbourhood,
+    v: &[DVec2],
+    params: ContinuityParams,
+    tait: Tait,
+    force: DVec2,
+    dt: f64,
+) -> Vec<f64> {
+    let p = nb.particles;
+    let terms = nb.terms();
+    let diffusion = params.delta * params.h * params.c0;
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let rho_i = p.density[i];
+            if !p.is_fluid(i) {
+                return rho_i;
+            }
+            let div = divergence_of(v[i], nb.velocity_gradients(i, v, terms));
+            let d_i = rho_i / tait.rho0 - 1.0;
+            let excess = |rho: f64| rho / tait.rho0 - 1.0;
+            let real = nb
+                .neighbours
+                .of(i)
+                .iter()
+                .zip(terms.laplacian_weight(i))
+                .zip(nb.neighbours.rij_of(i))
+                .map(|((&j, &w), &r)| {
+                    let j = j as usize;
+                    (w, p.volume(j), excess(p.density[j]), r)
+                });
+            let ghosts = nb.ghosts_of(i).iter().map(|g| {
+                let (_, rho_g) = ghost_state(nb, g, tait, force);
+                (
+                    operators::laplacian_weight(nb.kernel, g.offset.length()),
+                    nb.ghost_volume(g),
+                    excess(rho_g),
+                    g.offset,
+                )
+            });
+            let lap = real.chain(ghosts).fold(0.0, |acc, (w, vj, d_j, r)| {
+                let dd = d_i - d_j + params.hydrostatic_excess(force, r);
+                acc + vj * w * dd
+            });
+            rho_i + dt * (-rho_i * div + diffusion * tait.rho0 * lap)
         })
         .collect()
 }

@@ -1,9 +1,9 @@
 //! checkpoint.bin: everything a run needs to go on (`tangent run --resume DIR`): the
 //! resolved case, the solver's state and the driver's.
 //!
-//! Layout: the line `tangent checkpoint 1`, the JSON header's length (u64, little endian),
-//! the header, then for every particle in the host's order position, velocity (f64 x, y)
-//! and pressure (f64), and last an FNV-1a hash of all bytes before it. f64 values are
+//! Layout: the line `tangent checkpoint 2`, the JSON header's length (u64, little endian),
+//! the header, then for every particle in the host's order position, velocity (f64 x, y),
+//! pressure and density (f64), and last an FNV-1a hash of all bytes before it. f64 values are
 //! stored as their bits, so a CPU run resumed from a checkpoint reproduces the
 //! uninterrupted run bit for bit. The file is written to a temporary name and renamed into
 //! place ([`super::write_atomic`]): a killed run leaves the previous checkpoint whole.
@@ -17,7 +17,9 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 pub const FILE_NAME: &str = "checkpoint.bin";
-const MAGIC: &[u8] = b"tangent checkpoint 1\n";
+const MAGIC: &[u8] = b"tangent checkpoint 2\n";
+/// f64 values per particle: position, velocity, pressure, density.
+const VALUES: usize = 6;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Header<R> {
@@ -45,6 +47,7 @@ pub struct Checkpoint<R> {
     pub position: Vec<DVec2>,
     pub velocity: Vec<DVec2>,
     pub pressure: Vec<f64>,
+    pub density: Vec<f64>,
     pub run: R,
 }
 
@@ -85,7 +88,7 @@ pub fn write<R: Serialize>(
         run,
     };
     let json = serde_json::to_vec(&header).map_err(std::io::Error::other)?;
-    let mut bytes = Vec::with_capacity(MAGIC.len() + 16 + json.len() + 40 * p.len());
+    let mut bytes = Vec::with_capacity(MAGIC.len() + 16 + json.len() + 8 * VALUES * p.len());
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&(json.len() as u64).to_le_bytes());
     bytes.extend_from_slice(&json);
@@ -96,6 +99,7 @@ pub fn write<R: Serialize>(
             p.velocity[i].x,
             p.velocity[i].y,
             p.pressure[i],
+            p.density[i],
         ] {
             bytes.extend_from_slice(&x.to_bits().to_le_bytes());
         }
@@ -118,7 +122,7 @@ pub fn read<R: DeserializeOwned>(dir: &Path) -> Result<Checkpoint<R>, Checkpoint
         why: why.to_string(),
     };
     if !bytes.starts_with(MAGIC) {
-        return Err(damaged("it does not start with `tangent checkpoint 1`"));
+        return Err(damaged("it does not start with `tangent checkpoint 2`"));
     }
     if bytes.len() < MAGIC.len() + 16 {
         return Err(damaged("it is shorter than its header"));
@@ -138,12 +142,12 @@ pub fn read<R: DeserializeOwned>(dir: &Path) -> Result<Checkpoint<R>, Checkpoint
     let h: Header<R> =
         serde_json::from_slice(json).map_err(|e| damaged(&format!("its header: {e}")))?;
     let data = &body[start + json_len..];
-    if data.len() != 40 * h.particles {
+    if data.len() != 8 * VALUES * h.particles {
         return Err(damaged(&format!(
             "it holds {} bytes of particle data, {} particles need {}",
             data.len(),
             h.particles,
-            40 * h.particles
+            8 * VALUES * h.particles
         )));
     }
     let f = |k: usize| f64::from_bits(u64_at(start + json_len + 8 * k));
@@ -157,13 +161,15 @@ pub fn read<R: DeserializeOwned>(dir: &Path) -> Result<Checkpoint<R>, Checkpoint
         position: Vec::with_capacity(h.particles),
         velocity: Vec::with_capacity(h.particles),
         pressure: Vec::with_capacity(h.particles),
+        density: Vec::with_capacity(h.particles),
         run: h.run,
     };
     for i in 0..h.particles {
-        let k = 5 * i;
+        let k = VALUES * i;
         c.position.push(DVec2::new(f(k), f(k + 1)));
         c.velocity.push(DVec2::new(f(k + 2), f(k + 3)));
         c.pressure.push(f(k + 4));
+        c.density.push(f(k + 5));
     }
     Ok(c)
 }
@@ -185,6 +191,7 @@ impl<R> Checkpoint<R> {
         p.position.clone_from(&self.position);
         p.velocity.clone_from(&self.velocity);
         p.pressure.clone_from(&self.pressure);
+        p.density.clone_from(&self.density);
         Ok(SolverState {
             particles: p,
             time: self.time,

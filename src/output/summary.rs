@@ -8,6 +8,10 @@ use std::path::Path;
 pub struct Summary {
     pub case: String,
     pub backend: String,
+    /// How the pressure is found (`sph.scheme`).
+    pub scheme: crate::scene::case::Scheme,
+    /// WCSPH: the largest |rho / rho0 - 1| over the fluid at the end.
+    pub density_error_max: Option<f64>,
     /// The pressure solve's preconditioner (`solver.preconditioner`).
     pub preconditioner: crate::scene::case::Preconditioner,
     /// The GPU adapter (name, backend, driver, limits) on the GPU backend.

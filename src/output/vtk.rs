@@ -3,7 +3,8 @@
 //!
 //! Both formats hold the same arrays with the same VTK types: the time as field data
 //! `TimeValue` (Float64), the points (Float64 x 3, z = 0), point data `velocity` (Float64 x
-//! 3, z = 0), `pressure` (Float64) and `wall` (UInt8, 1 on a wall particle), and one vertex
+//! 3, z = 0), `pressure` (Float64), under WCSPH `density` (Float64, kg/m^3), and `wall`
+//! (UInt8, 1 on a wall particle), and one vertex
 //! per point (Int64 `connectivity` and `offsets`). They differ in the encoding
 //! (`output.vtk_format`):
 //!
@@ -11,7 +12,7 @@
 //!   XML in `<AppendedData encoding="raw">`, each behind a UInt64 byte count
 //!   (`header_type="UInt64"`). Float64 keeps every value exact, so a frame read back is the
 //!   run's state bit for bit: 73 bytes a particle (points 24, velocity 24, pressure 8,
-//!   wall 1, connectivity 8, offsets 8) plus 1.2 kB of XML and headers.
+//!   wall 1, connectivity 8, offsets 8; density 8 more) plus 1.2 kB of XML and headers.
 //! - `ascii`: the values as decimal text inside the XML, `%.9e` (ten significant digits),
 //!   one value or point per line: easy to diff and to read by eye, about 93 bytes a
 //!   particle at 10^4 particles (a number takes 13 to 16 characters, the vertex indices
@@ -25,11 +26,18 @@ use crate::scene::case::VtkFormat;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Writes the particles at one output step in `format`.
-pub fn write_vtp(path: &Path, p: &Particles, time: f64, format: VtkFormat) -> std::io::Result<()> {
+/// Writes the particles at one output step in `format`, their density with them where
+/// `density` (a scheme whose density varies).
+pub fn write_vtp(
+    path: &Path,
+    p: &Particles,
+    time: f64,
+    format: VtkFormat,
+    density: bool,
+) -> std::io::Result<()> {
     match format {
-        VtkFormat::Binary => write_atomic(path, &binary(p, time)),
-        VtkFormat::Ascii => write_atomic(path, ascii(p, time).as_bytes()),
+        VtkFormat::Binary => write_atomic(path, &binary(p, time, density)),
+        VtkFormat::Ascii => write_atomic(path, ascii(p, time, density).as_bytes()),
     }
 }
 
@@ -56,7 +64,7 @@ impl Appended {
 }
 
 /// The frame with its arrays appended as raw bytes.
-fn binary(p: &Particles, time: f64) -> Vec<u8> {
+fn binary(p: &Particles, time: f64, density: bool) -> Vec<u8> {
     let n = p.len();
     let mut a = Appended(Vec::with_capacity(n * 73 + 64));
     let time_at = a.array(1, 8);
@@ -77,6 +85,13 @@ fn binary(p: &Particles, time: f64) -> Vec<u8> {
     for &v in &p.pressure {
         a.f64(v);
     }
+    let density_at = density.then(|| {
+        let at = a.array(n, 8);
+        for &v in &p.density {
+            a.f64(v);
+        }
+        at
+    });
     let wall_at = a.array(n, 1);
     a.0.extend((0..n).map(|i| u8::from(!p.is_fluid(i))));
     let connectivity_at = a.array(n, 8);
@@ -114,6 +129,9 @@ fn binary(p: &Particles, time: f64) -> Vec<u8> {
     s.push_str("</Points>\n<PointData Scalars=\"pressure\" Vectors=\"velocity\">\n");
     s.push_str(&array("Float64", "velocity", 3, velocity_at));
     s.push_str(&array("Float64", "pressure", 1, pressure_at));
+    if let Some(at) = density_at {
+        s.push_str(&array("Float64", "density", 1, at));
+    }
     s.push_str(&array("UInt8", "wall", 1, wall_at));
     s.push_str("</PointData>\n<Verts>\n");
     s.push_str(&array("Int64", "connectivity", 1, connectivity_at));
@@ -126,7 +144,7 @@ fn binary(p: &Particles, time: f64) -> Vec<u8> {
 }
 
 /// The frame as text: every value in the XML, as `%.9e`.
-fn ascii(p: &Particles, time: f64) -> String {
+fn ascii(p: &Particles, time: f64, density: bool) -> String {
     let n = p.len();
     let mut s = String::with_capacity(n * 120);
     s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n");
@@ -150,6 +168,14 @@ fn ascii(p: &Particles, time: f64) -> String {
     s.push_str("</DataArray>\n<DataArray type=\"Float64\" Name=\"pressure\" format=\"ascii\">\n");
     for v in &p.pressure {
         let _ = writeln!(s, "{v:.9e}");
+    }
+    if density {
+        s.push_str(
+            "</DataArray>\n<DataArray type=\"Float64\" Name=\"density\" format=\"ascii\">\n",
+        );
+        for v in &p.density {
+            let _ = writeln!(s, "{v:.9e}");
+        }
     }
     s.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"wall\" format=\"ascii\">\n");
     for i in 0..n {

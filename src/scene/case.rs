@@ -212,6 +212,38 @@ impl WallTreatment {
     }
 }
 
+/// How the pressure is found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// Incompressible SPH: a pressure Poisson equation and a projection every step (the
+    /// seed's method).
+    #[default]
+    Isph,
+    /// Weakly compressible SPH: continuity with delta-SPH density diffusion and the Tait
+    /// equation of state.
+    Wcsph,
+}
+
+impl Scheme {
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Isph => "isph",
+            Scheme::Wcsph => "wcsph",
+        }
+    }
+}
+
+fn default_scheme() -> Scheme {
+    Scheme::Isph
+}
+fn default_density_diffusion() -> f64 {
+    0.1
+}
+fn default_sound_speed_factor() -> f64 {
+    10.0
+}
+
 fn default_kernel() -> KernelKind {
     KernelKind::QuinticSpline
 }
@@ -234,6 +266,14 @@ fn default_wall_treatment() -> WallTreatment {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SphSection {
+    #[serde(default = "default_scheme")]
+    pub scheme: Scheme,
+    /// delta of the delta-SPH density diffusion (WCSPH).
+    #[serde(default = "default_density_diffusion")]
+    pub density_diffusion: f64,
+    /// The speed of sound c0 over `scales.speed` (WCSPH).
+    #[serde(default = "default_sound_speed_factor")]
+    pub sound_speed_factor: f64,
     #[serde(default = "default_kernel")]
     pub kernel: KernelKind,
     #[serde(default = "one")]
@@ -258,6 +298,9 @@ pub struct SphSection {
 impl Default for SphSection {
     fn default() -> Self {
         SphSection {
+            scheme: default_scheme(),
+            density_diffusion: default_density_diffusion(),
+            sound_speed_factor: default_sound_speed_factor(),
             kernel: default_kernel(),
             h_over_dx: 1.0,
             wall_treatment: default_wall_treatment(),

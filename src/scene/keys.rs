@@ -449,6 +449,30 @@ pub const SECTIONS: &[Section] = &[
         about: "The SPH discretisation.",
         keys: &[
             key(
+                "sph.scheme",
+                Words(&["isph", "wcsph"]),
+                "",
+                Value("\"isph\""),
+                "",
+                "how the pressure is found: a pressure Poisson equation and a projection (incompressible SPH), or continuity and the Tait equation of state (weakly compressible SPH)",
+            ),
+            key(
+                "sph.density_diffusion",
+                Number,
+                "",
+                Value("0.1"),
+                "[0, 1] (0 turns it off)",
+                "delta of the delta-SPH density diffusion in the continuity equation (wcsph)",
+            ),
+            key(
+                "sph.sound_speed_factor",
+                Number,
+                "",
+                Value("10.0"),
+                "> 0",
+                "the speed of sound c0 over scales.speed (wcsph)",
+            ),
+            key(
                 "sph.kernel",
                 Words(&["quintic-spline", "cubic-spline", "wendland-c2"]),
                 "",

@@ -71,6 +71,11 @@ pub struct Scene {
     pub walls: Vec<Wall>,
     pub dx: f64,
     pub kernel: Kernel,
+    pub scheme: case::Scheme,
+    /// delta of the delta-SPH density diffusion (WCSPH).
+    pub density_diffusion: f64,
+    /// The speed of sound c0 of the Tait equation of state (WCSPH), m/s.
+    pub sound_speed: f64,
     pub wall_treatment: WallTreatment,
     pub shifting: f64,
     /// The least distance from a wall tangent a shift leaves a particle at, m.
@@ -129,10 +134,16 @@ impl Scene {
         let dt = match t.fixed_dt {
             Some(dt) => dt,
             None => {
+                // A weakly compressible fluid's signals travel at the speed of sound
+                // on top of the flow.
+                let signal = match self.scheme {
+                    case::Scheme::Isph => max_speed,
+                    case::Scheme::Wcsph => self.sound_speed + max_speed,
+                };
                 let dt = crate::sph::timestep::time_step(
                     t.cfl,
                     self.kernel.h,
-                    max_speed,
+                    signal,
                     self.nu(),
                     self.body_force.length(),
                     t.dt_max,
@@ -361,6 +372,22 @@ impl Scene {
                 format!(
                     "expected a non-negative shifting coefficient (0 turns it off), found {}",
                     case.sph.shifting
+                ),
+            ));
+        }
+        let delta = case.sph.density_diffusion;
+        if !(delta.is_finite() && (0.0..=1.0).contains(&delta)) {
+            return Err(err(
+                "sph.density_diffusion",
+                format!("expected delta in [0, 1] (0 turns the diffusion off), found {delta}"),
+            ));
+        }
+        let sound_speed_factor = case.sph.sound_speed_factor;
+        if !(sound_speed_factor.is_finite() && sound_speed_factor > 0.0) {
+            return Err(err(
+                "sph.sound_speed_factor",
+                format!(
+                    "expected c0 / scales.speed > 0 (10 keeps the density within about 1%), found {sound_speed_factor}"
                 ),
             ));
         }
@@ -745,6 +772,9 @@ impl Scene {
             walls,
             dx,
             kernel,
+            scheme: case.sph.scheme,
+            density_diffusion: delta,
+            sound_speed: sound_speed_factor * speed_scale,
             wall_treatment: case.sph.wall_treatment,
             shifting: case.sph.shifting,
             shifting_wall_distance: case.sph.shifting_wall_distance * dx,

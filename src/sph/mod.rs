@@ -11,3 +11,4 @@ pub mod mbt;
 pub mod operators;
 pub mod timestep;
 pub mod wall_force;
+pub mod wcsph;
