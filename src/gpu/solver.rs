@@ -7,14 +7,15 @@
 use super::buffers::{self, StepParams};
 use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
-    Advection, Divergence, FringeForce, FringePass, MaxSpeed, MbtGhosts, MeanVelocity, Multigrid,
-    NeighbourSearch, Pcg, PcgBuffers, PcgLimits, PpeAssemble, Projection, Reorder, Shifting,
-    Viscous, WallForcePass,
+    Advection, Continuity, Divergence, EquationOfState, FringeForce, FringePass, MaxSpeed,
+    MbtGhosts, MeanVelocity, Multigrid, NeighbourSearch, Pcg, PcgBuffers, PcgLimits, PpeAssemble,
+    PressureForce, Projection, Reorder, Shifting, Viscous, WallForcePass, WcsphConstants,
 };
 use super::state::{GpuState, Scales, Snapshot};
 use super::timing::{PROFILE_EVERY, StageClock};
 use crate::cpu::ghosts::mbt_ghosts;
 use crate::cpu::neighbours::NeighbourLists;
+use crate::cpu::ppe::PcgReport;
 use crate::cpu::stages::ShiftParams;
 use crate::cpu::{StepError, StepReport};
 use crate::particles::Particles;
@@ -36,7 +37,7 @@ const MULTIGRID_CHECK_EVERY: u32 = 2;
 pub const REORDER_EVERY: u64 = 8;
 
 /// What the stage clock times, in step order ("pressure-solve" includes the host's residual
-/// checks).
+/// checks), under ISPH and under WCSPH.
 const STAGES: &[&str] = &[
     "reorder",
     "neighbours",
@@ -50,6 +51,26 @@ const STAGES: &[&str] = &[
     "advection",
     "time-step",
 ];
+const WCSPH_STAGES: &[&str] = &[
+    "reorder",
+    "neighbours",
+    "mbt-ghosts",
+    "equation-of-state",
+    "viscous",
+    "pressure-force",
+    "continuity",
+    "shifting",
+    "advection",
+    "time-step",
+];
+
+/// The mark before stage `name` of `stages` (the clock's stage k runs from mark k).
+fn slot(stages: &[&str], name: &str) -> usize {
+    stages
+        .iter()
+        .position(|s| *s == name)
+        .expect("a stage the clock times")
+}
 
 pub struct GpuSolver {
     pub scene: Scene,
@@ -59,6 +80,10 @@ pub struct GpuSolver {
     scales: Scales,
     params: StepParams,
     passes: Passes,
+    /// The WCSPH constants, where the plan has its stages.
+    wcsph: Option<WcsphConstants>,
+    /// What the stage clock's marks divide the step into.
+    stages: &'static [&'static str],
     /// The flow drive's state, where the plan has it.
     drive: Option<FlowDrive>,
     /// The fluid's mean velocity after the last step (SI), the drive's input.
@@ -98,12 +123,11 @@ struct Passes {
     /// balance).
     fringe_force: Option<FringeForce>,
     viscous: (Viscous, wgpu::BindGroup),
-    divergence: (Divergence, wgpu::BindGroup),
-    assemble: (PpeAssemble, wgpu::BindGroup),
-    pcg: (Pcg, PcgBuffers, wgpu::BindGroup),
-    /// The multigrid preconditioner's levels, where the scene asks for it.
-    multigrid: Option<Multigrid>,
-    projection: (Projection, wgpu::BindGroup),
+    /// The pressure solve and projection, where the plan has them (ISPH).
+    pressure: Option<PressurePasses>,
+    /// The equation of state, pressure force and continuity, where the plan has them
+    /// (WCSPH).
+    wcsph: Option<WcsphPasses>,
     speed_projected: MaxSpeed,
     shifting: Option<Shifting>,
     advection: Advection,
@@ -121,6 +145,7 @@ impl Passes {
         plan: &Plan,
         state: &GpuState,
         scales: Scales,
+        wcsph: Option<WcsphConstants>,
     ) -> Result<Passes, GpuError> {
         let before = ctx.allocated();
         let kind = scene.kernel.kind;
@@ -140,19 +165,17 @@ impl Passes {
             .map(|f| FringePass::new(ctx, kind, state, f, scales));
         let viscous = Viscous::new(ctx, kind);
         let viscous_bind = viscous.bind(ctx, state);
-        let divergence = Divergence::new(ctx, kind);
-        let divergence_bind = divergence.bind(ctx, state);
-        let assemble = PpeAssemble::new(ctx, kind);
-        let assemble_bind = assemble.bind(ctx, state);
-        let pcg = Pcg::new(ctx);
-        let pcg_buffers = pcg.buffers(ctx, state.n_total)?;
-        let pcg_bind = pcg.bind(ctx, state, &pcg_buffers);
-        let multigrid = match scene.preconditioner {
-            Preconditioner::Multigrid => Some(Multigrid::new(ctx, scene, state, &pcg_buffers)?),
-            _ => None,
+        let pressure = match plan.has_pressure_solve() {
+            true => Some(PressurePasses::new(ctx, scene, state)?),
+            false => None,
         };
-        let projection = Projection::new(ctx, kind);
-        let projection_bind = projection.bind(ctx, state);
+        let wcsph = wcsph
+            .filter(|_| plan.has(Stage::EquationOfState))
+            .map(|c| WcsphPasses {
+                equation_of_state: EquationOfState::new(ctx, scene, state, c),
+                pressure_force: PressureForce::new(ctx, scene, state, c),
+                continuity: Continuity::new(ctx, scene, state, c),
+            });
         let speed_projected = MaxSpeed::new(ctx, &state.v_star, state.n_total)?;
         let shifting = plan.has(Stage::Shifting).then(|| {
             Shifting::new(
@@ -183,11 +206,8 @@ impl Passes {
             fringe,
             fringe_force,
             viscous: (viscous, viscous_bind),
-            divergence: (divergence, divergence_bind),
-            assemble: (assemble, assemble_bind),
-            pcg: (pcg, pcg_buffers, pcg_bind),
-            multigrid,
-            projection: (projection, projection_bind),
+            pressure,
+            wcsph,
             speed_projected,
             shifting,
             advection,
@@ -196,6 +216,49 @@ impl Passes {
             bytes: ctx.allocated() - before,
         })
     }
+}
+
+/// The ISPH passes between the predictor and the shifting.
+struct PressurePasses {
+    divergence: (Divergence, wgpu::BindGroup),
+    assemble: (PpeAssemble, wgpu::BindGroup),
+    pcg: (Pcg, PcgBuffers, wgpu::BindGroup),
+    /// The multigrid preconditioner's levels, where the scene asks for it.
+    multigrid: Option<Multigrid>,
+    projection: (Projection, wgpu::BindGroup),
+}
+
+impl PressurePasses {
+    fn new(ctx: &GpuContext, scene: &Scene, state: &GpuState) -> Result<Self, GpuError> {
+        let kind = scene.kernel.kind;
+        let divergence = Divergence::new(ctx, kind);
+        let divergence_bind = divergence.bind(ctx, state);
+        let assemble = PpeAssemble::new(ctx, kind);
+        let assemble_bind = assemble.bind(ctx, state);
+        let pcg = Pcg::new(ctx);
+        let pcg_buffers = pcg.buffers(ctx, state.n_total)?;
+        let pcg_bind = pcg.bind(ctx, state, &pcg_buffers);
+        let multigrid = match scene.preconditioner {
+            Preconditioner::Multigrid => Some(Multigrid::new(ctx, scene, state, &pcg_buffers)?),
+            _ => None,
+        };
+        let projection = Projection::new(ctx, kind);
+        let projection_bind = projection.bind(ctx, state);
+        Ok(PressurePasses {
+            divergence: (divergence, divergence_bind),
+            assemble: (assemble, assemble_bind),
+            pcg: (pcg, pcg_buffers, pcg_bind),
+            multigrid,
+            projection: (projection, projection_bind),
+        })
+    }
+}
+
+/// The WCSPH passes.
+struct WcsphPasses {
+    equation_of_state: EquationOfState,
+    pressure_force: PressureForce,
+    continuity: Continuity,
 }
 
 fn gpu_error(step: u64, e: GpuError) -> StepError {
@@ -235,14 +298,22 @@ impl GpuSolver {
         let gl = mbt_ghosts(&host, &nl, &scene.domain, support);
         let state = GpuState::upload(&ctx, &scene, &host, &nl, &gl, 0.0)?;
         let scales = Scales::of(&scene);
-        let passes = Passes::new(&ctx, &scene, &plan, &state, scales)?;
+        let wcsph = match plan.has(Stage::EquationOfState) {
+            true => Some(WcsphConstants::of(&scene, &host, scales)?),
+            false => None,
+        };
+        let passes = Passes::new(&ctx, &scene, &plan, &state, scales, wcsph)?;
+        let stages = match wcsph {
+            Some(_) => WCSPH_STAGES,
+            None => STAGES,
+        };
         let status = buffers::storage(&ctx, "status", &[0u32; 8], wgpu::BufferUsages::empty())?;
         let snapshot = Snapshot::new(&ctx, &state);
         let drive = scene.drive.filter(|_| plan.has(Stage::FlowDrive));
         let fluid_mass = host.fluid_mass();
         let mean_velocity = host.mean_velocity().x;
         let force = scene.body_force;
-        let clock = StageClock::new(&ctx, STAGES);
+        let clock = StageClock::new(&ctx, stages);
         let max_speed = host.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
         let params = state.step;
         Ok(GpuSolver {
@@ -253,6 +324,8 @@ impl GpuSolver {
             scales,
             params,
             passes,
+            wcsph,
+            stages,
             drive,
             mean_velocity,
             force,
@@ -272,6 +345,12 @@ impl GpuSolver {
         })
     }
 
+    /// Whether the solver holds a pressure solve's passes or per-particle storage: only a
+    /// plan with a pressure solve makes them.
+    pub fn holds_pressure_solve(&self) -> bool {
+        self.passes.pressure.is_some() || self.state.pressure_solve_bytes() > 8
+    }
+
     /// Device memory the solver's buffers hold, in bytes.
     pub fn device_bytes(&self) -> u64 {
         self.ctx.allocated()
@@ -287,7 +366,14 @@ impl GpuSolver {
     fn regrow(&mut self, total: u32) -> Result<(), GpuError> {
         self.state.grow_rows(&self.ctx, total)?;
         self.ctx.release(self.passes.bytes);
-        self.passes = Passes::new(&self.ctx, &self.scene, &self.plan, &self.state, self.scales)?;
+        self.passes = Passes::new(
+            &self.ctx,
+            &self.scene,
+            &self.plan,
+            &self.state,
+            self.scales,
+            self.wcsph,
+        )?;
         Ok(())
     }
 
@@ -347,25 +433,30 @@ impl GpuSolver {
             .clock
             .as_ref()
             .filter(|_| step % self.profile_every == 1 % self.profile_every);
-        let mark = |encoder: &mut wgpu::CommandEncoder, k: usize| {
+        let stages = self.stages;
+        let mark = |encoder: &mut wgpu::CommandEncoder, stage: &str| {
             if let Some(c) = clock {
-                c.mark(encoder, k);
+                c.mark(encoder, slot(stages, stage));
             }
         };
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         self.snapshot.save(&mut encoder, st);
-        mark(&mut encoder, 0);
+        mark(&mut encoder, "reorder");
         // The sort of the step before is current until this step's search replaces it.
         if step > 1 && self.reorder_every > 0 && (step - 1).is_multiple_of(self.reorder_every) {
             ps.reorder.record(&mut encoder, st);
         }
-        mark(&mut encoder, 1);
+        mark(&mut encoder, "neighbours");
         ps.search.record(&mut encoder);
-        mark(&mut encoder, 2);
+        mark(&mut encoder, "mbt-ghosts");
         if let Some(g) = &ps.ghosts {
             g.record(&mut encoder);
         }
-        mark(&mut encoder, 3);
+        if let Some(w) = &ps.wcsph {
+            mark(&mut encoder, "equation-of-state");
+            w.equation_of_state.record(&mut encoder, st);
+        }
+        mark(&mut encoder, "viscous");
         ps.viscous.0.record(&mut encoder, &ps.viscous.1, st);
         // Timed with the viscous stage: all of them make v*.
         if let Some(w) = &ps.wall_force {
@@ -378,13 +469,15 @@ impl GpuSolver {
         if let Some(f) = &ps.fringe_force {
             f.record(&mut encoder);
         }
-        mark(&mut encoder, 4);
-        ps.divergence.0.record(&mut encoder, &ps.divergence.1, st);
-        mark(&mut encoder, 5);
-        ps.assemble.0.record(&mut encoder, &ps.assemble.1, st);
-        mark(&mut encoder, 6);
-        if let Some(mg) = &ps.multigrid {
-            mg.record_levels(&mut encoder);
+        if let Some(pp) = &ps.pressure {
+            mark(&mut encoder, "divergence");
+            pp.divergence.0.record(&mut encoder, &pp.divergence.1, st);
+            mark(&mut encoder, "ppe-assemble");
+            pp.assemble.0.record(&mut encoder, &pp.assemble.1, st);
+            mark(&mut encoder, "pressure-solve");
+            if let Some(mg) = &pp.multigrid {
+                mg.record_levels(&mut encoder);
+            }
         }
         self.ctx.queue.submit([encoder.finish()]);
         // Rows that outgrew their buffer were not written, and a solve on them means
@@ -401,30 +494,41 @@ impl GpuSolver {
             return Ok(None);
         }
         let tolerance = s.tolerance.max(GPU_TOLERANCE_FLOOR);
-        let pcg = ps
-            .pcg
-            .0
-            .solve(
-                &self.ctx,
-                st,
-                &ps.pcg.1,
-                &ps.pcg.2,
-                PcgLimits {
-                    tolerance,
-                    max_iterations: s.max_iterations,
-                    check_every: match ps.multigrid {
-                        Some(_) => MULTIGRID_CHECK_EVERY,
-                        None => CHECK_EVERY,
+        let pcg = match &ps.pressure {
+            Some(pp) => pp
+                .pcg
+                .0
+                .solve(
+                    &self.ctx,
+                    st,
+                    &pp.pcg.1,
+                    &pp.pcg.2,
+                    PcgLimits {
+                        tolerance,
+                        max_iterations: s.max_iterations,
+                        check_every: match pp.multigrid {
+                            Some(_) => MULTIGRID_CHECK_EVERY,
+                            None => CHECK_EVERY,
+                        },
                     },
-                },
-                ps.multigrid.as_ref(),
-            )
-            .map_err(|e| gpu_error(step, e))?;
+                    pp.multigrid.as_ref(),
+                )
+                .map_err(|e| gpu_error(step, e))?,
+            None => PcgReport::NO_SOLVE,
+        };
 
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
-        mark(&mut encoder, 7);
-        ps.projection.0.record(&mut encoder, &ps.projection.1, st);
-        mark(&mut encoder, 8);
+        if let Some(pp) = &ps.pressure {
+            mark(&mut encoder, "projection");
+            pp.projection.0.record(&mut encoder, &pp.projection.1, st);
+        }
+        if let Some(w) = &ps.wcsph {
+            mark(&mut encoder, "pressure-force");
+            w.pressure_force.record(&mut encoder, st);
+            mark(&mut encoder, "continuity");
+            w.continuity.record(&mut encoder, st);
+        }
+        mark(&mut encoder, "shifting");
         match &ps.shifting {
             Some(shifting) => {
                 ps.speed_projected.record(&mut encoder);
@@ -441,11 +545,13 @@ impl GpuSolver {
                 encoder.clear_buffer(&st.shift, 0, None);
             }
         }
-        mark(&mut encoder, 9);
+        mark(&mut encoder, "advection");
         ps.advection.record(&mut encoder, st);
-        mark(&mut encoder, 10);
+        mark(&mut encoder, "time-step");
         ps.speed_new.record(&mut encoder);
-        mark(&mut encoder, 11);
+        if let Some(c) = clock {
+            c.mark(&mut encoder, stages.len());
+        }
         encoder.copy_buffer_to_buffer(ps.speed_new.result(), 0, &self.status, 0, 4);
         encoder.copy_buffer_to_buffer(&st.crossings, 0, &self.status, 4, 4);
         if let Some(g) = &ps.ghosts {
@@ -592,6 +698,11 @@ impl GpuSolver {
             &st.pressure,
             self.scene.density * self.scales.speed * self.scales.speed,
         )?;
+        let rho0 = self.scene.density;
+        let density = match self.wcsph {
+            Some(_) => Some(st.read_scalar(&self.ctx, &st.density, rho0)?),
+            None => None,
+        };
         // Back into the host's order, undoing the reorder pass.
         let h = &mut self.host;
         for (k, &i) in id.iter().enumerate() {
@@ -600,6 +711,9 @@ impl GpuSolver {
                 self.scales.origin + DVec2::new(p[0] as f64, p[1] as f64) * self.scales.length;
             h.velocity[i] = vel[k];
             h.pressure[i] = pressure[k];
+            if let Some(d) = &density {
+                h.density[i] = rho0 + d[k];
+            }
         }
         Ok(&self.host)
     }

@@ -60,11 +60,19 @@ pub struct GpuState {
     pub ghosts: wgpu::Buffer,
     pub v_star: wgpu::Buffer,
     pub pressure: wgpu::Buffer,
+    /// WCSPH: the density excess rho / rho0 - 1 of every particle, and the continuity
+    /// stage's result before it replaces it. One-element placeholders under ISPH.
+    pub density: wgpu::Buffer,
+    pub density_next: wgpu::Buffer,
     /// div v* in, then the PPE right-hand side over it.
     pub divergence: wgpu::Buffer,
     /// PPE coefficients in the layout of `neighbours`: entry i < n the diagonal of row i,
-    /// each pair's entry the coefficient of that neighbour.
+    /// each pair's entry the coefficient of that neighbour. `divergence` and `coeff` are
+    /// one-element placeholders where the plan has no pressure solve (WCSPH).
     pub coeff: wgpu::Buffer,
+    /// Whether the scene solves a pressure equation, for which `divergence` and `coeff`
+    /// are sized.
+    pub pressure_solve: bool,
     /// Shifting displacement dr of the step.
     pub shift: wgpu::Buffer,
     pub position_next: wgpu::Buffer,
@@ -76,14 +84,20 @@ pub struct GpuState {
 
 impl GpuState {
     /// The buffers a step changes.
-    fn stepped(&self) -> [&wgpu::Buffer; 5] {
+    fn stepped(&self) -> [&wgpu::Buffer; 6] {
         [
             &self.position,
             &self.velocity,
             &self.volume,
             &self.pressure,
+            &self.density,
             &self.id,
         ]
+    }
+
+    /// Device bytes the pressure solve's per-particle and per-pair buffers hold.
+    pub fn pressure_solve_bytes(&self) -> u64 {
+        self.divergence.size() + self.coeff.size()
     }
 }
 
@@ -175,6 +189,19 @@ impl GpuState {
             pad: [0; 3],
         };
         let none = wgpu::BufferUsages::empty();
+        let pressure_solve = crate::plan::Plan::for_scene(scene).has_pressure_solve();
+        let density: Vec<f32> = match pressure_solve {
+            true => vec![0.0],
+            false => p
+                .density
+                .iter()
+                .map(|rho| (rho / scene.density - 1.0) as f32)
+                .collect(),
+        };
+        let (divergence, coeff_bytes) = match pressure_solve {
+            true => (vec![0.0f32; p.len()], 4 * room),
+            false => (vec![0.0f32], 4),
+        };
         let pressure_scale = scene.density * s.speed * s.speed;
         let pressure: Vec<f32> = p
             .pressure
@@ -195,8 +222,11 @@ impl GpuState {
             ghosts: buffers::storage(ctx, "ghosts", &with_room(ghosts), none)?,
             v_star: buffers::storage(ctx, "v_star", &velocity, none)?,
             pressure: buffers::storage(ctx, "pressure", &pressure, none)?,
-            divergence: buffers::storage(ctx, "divergence", &vec![0.0f32; p.len()], none)?,
-            coeff: buffers::zeroed(ctx, "coeff", 4 * room)?,
+            density: buffers::storage(ctx, "density", &density, none)?,
+            density_next: buffers::storage(ctx, "density_next", &density, none)?,
+            divergence: buffers::storage(ctx, "divergence", &divergence, none)?,
+            coeff: buffers::zeroed(ctx, "coeff", coeff_bytes)?,
+            pressure_solve,
             shift: buffers::storage(ctx, "shift", &vec![[0.0f32; 2]; p.len()], none)?,
             position_next: buffers::storage(ctx, "position_next", &position, none)?,
             crossings: buffers::storage(ctx, "crossings", &[0u32], none)?,
@@ -211,7 +241,8 @@ impl GpuState {
         let room = row_room(ctx, self.n_total as u64 + 1 + total as u64)?;
         ctx.release(self.neighbours.size() + self.coeff.size());
         self.neighbours = buffers::zeroed(ctx, "neighbours", 4 * room)?;
-        self.coeff = buffers::zeroed(ctx, "coeff", 4 * room)?;
+        let coeff = if self.pressure_solve { 4 * room } else { 4 };
+        self.coeff = buffers::zeroed(ctx, "coeff", coeff)?;
         Ok(())
     }
 
@@ -299,7 +330,7 @@ impl GpuState {
     }
 }
 
-/// The state a step starts from (position, velocity, volume, pressure, id: what the
+/// The state a step starts from (position, velocity, volume, pressure, density, id: what the
 /// reorder pass permutes and a step changes), copied on the device at the start of every
 /// step, so that a failed step is undone and the last good state is what a download gets.
 pub struct Snapshot {

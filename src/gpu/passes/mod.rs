@@ -10,6 +10,7 @@ mod particle_sum;
 mod ppe;
 mod reorder;
 mod wall_force;
+mod wcsph;
 
 pub use fringe::{FringeForce, FringePass};
 pub use ghosts::MbtGhosts;
@@ -20,6 +21,7 @@ pub use particle_sum::{Divergence, Projection, Viscous};
 pub use ppe::{Pcg, PcgBuffers, PcgLimits, PcgParams, PpeAssemble};
 pub use reorder::Reorder;
 pub use wall_force::WallForcePass;
+pub use wcsph::{Continuity, EquationOfState, PressureForce, WcsphConstants};
 
 use super::context::GpuContext;
 use crate::sph::kernel::KernelKind;

@@ -1,5 +1,7 @@
 //! `shaders/reorder.wgsl`: the fluid particles gathered in cell order (DESIGN.md §5), for
-//! memory locality; results do not depend on it beyond f32 summation order. CPU twin:
+//! memory locality; results do not depend on it beyond f32 summation order. It gathers
+//! position, velocity, pressure, the id and, under ISPH, the volume or, under WCSPH, the
+//! density excess, from which the equation of state makes the volumes again. CPU twin:
 //! [`crate::cpu::neighbours::CellGrid::fluid_order`].
 
 use super::{
@@ -33,6 +35,15 @@ pub struct Reorder {
     vectors_out: wgpu::Buffer,
     scalars_out: wgpu::Buffer,
     id_out: wgpu::Buffer,
+    /// The volume (ISPH) or the density excess (WCSPH): the scalar gathered besides the
+    /// pressure.
+    carried: Carried,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Carried {
+    Volume,
+    Density,
 }
 
 impl Reorder {
@@ -79,6 +90,10 @@ impl Reorder {
             buffers::storage(ctx, "reordered vectors", &vec![[0f32; 2]; 2 * fluid], none)?;
         let scalars_out = buffers::storage(ctx, "reordered scalars", &vec![0f32; 2 * fluid], none)?;
         let id_out = buffers::storage(ctx, "reordered id", &vec![0u32; fluid], none)?;
+        let carried = match state.pressure_solve {
+            true => Carried::Volume,
+            false => Carried::Density,
+        };
         let bind = bind_group(
             ctx,
             "reorder",
@@ -89,7 +104,10 @@ impl Reorder {
                 &rank,
                 &state.position,
                 &state.velocity,
-                &state.volume,
+                match carried {
+                    Carried::Volume => &state.volume,
+                    Carried::Density => &state.density,
+                },
                 &state.pressure,
                 &state.id,
                 &vectors_out,
@@ -109,6 +127,7 @@ impl Reorder {
             vectors_out,
             scalars_out,
             id_out,
+            carried,
         })
     }
 
@@ -137,7 +156,11 @@ impl Reorder {
         let (v, s) = (8 * self.n_fluid as u64, 4 * self.n_fluid as u64);
         encoder.copy_buffer_to_buffer(&self.vectors_out, 0, &state.position, 0, v);
         encoder.copy_buffer_to_buffer(&self.vectors_out, v, &state.velocity, 0, v);
-        encoder.copy_buffer_to_buffer(&self.scalars_out, 0, &state.volume, 0, s);
+        let carried = match self.carried {
+            Carried::Volume => &state.volume,
+            Carried::Density => &state.density,
+        };
+        encoder.copy_buffer_to_buffer(&self.scalars_out, 0, carried, 0, s);
         encoder.copy_buffer_to_buffer(&self.scalars_out, s, &state.pressure, 0, s);
         encoder.copy_buffer_to_buffer(&self.id_out, 0, &state.id, 0, s);
     }
