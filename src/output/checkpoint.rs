@@ -3,7 +3,8 @@
 //!
 //! Layout: the line `tangent checkpoint 2`, the JSON header's length (u64, little endian),
 //! the header, then for every particle in the host's order position, velocity (f64 x, y),
-//! pressure and density (f64), and last an FNV-1a hash of all bytes before it. f64 values are
+//! pressure and density (f64), and last an FNV-1a hash of all bytes before it (`tangent
+//! checkpoint 1` files, without the density, are read as at rho0). f64 values are
 //! stored as their bits, so a CPU run resumed from a checkpoint reproduces the
 //! uninterrupted run bit for bit. The file is written to a temporary name and renamed into
 //! place ([`super::write_atomic`]): a killed run leaves the previous checkpoint whole.
@@ -20,6 +21,9 @@ pub const FILE_NAME: &str = "checkpoint.bin";
 const MAGIC: &[u8] = b"tangent checkpoint 2\n";
 /// f64 values per particle: position, velocity, pressure, density.
 const VALUES: usize = 6;
+/// The layout without the density (read, never written): its runs resume at rho0.
+const MAGIC_1: &[u8] = b"tangent checkpoint 1\n";
+const VALUES_1: usize = 5;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Header<R> {
@@ -47,6 +51,7 @@ pub struct Checkpoint<R> {
     pub position: Vec<DVec2>,
     pub velocity: Vec<DVec2>,
     pub pressure: Vec<f64>,
+    /// Empty in a checkpoint of the layout without it: the state keeps rho0.
     pub density: Vec<f64>,
     pub run: R,
 }
@@ -121,9 +126,13 @@ pub fn read<R: DeserializeOwned>(dir: &Path) -> Result<Checkpoint<R>, Checkpoint
         path: name.clone(),
         why: why.to_string(),
     };
-    if !bytes.starts_with(MAGIC) {
+    let values = if bytes.starts_with(MAGIC) {
+        VALUES
+    } else if bytes.starts_with(MAGIC_1) {
+        VALUES_1
+    } else {
         return Err(damaged("it does not start with `tangent checkpoint 2`"));
-    }
+    };
     if bytes.len() < MAGIC.len() + 16 {
         return Err(damaged("it is shorter than its header"));
     }
@@ -142,12 +151,12 @@ pub fn read<R: DeserializeOwned>(dir: &Path) -> Result<Checkpoint<R>, Checkpoint
     let h: Header<R> =
         serde_json::from_slice(json).map_err(|e| damaged(&format!("its header: {e}")))?;
     let data = &body[start + json_len..];
-    if data.len() != 8 * VALUES * h.particles {
+    if data.len() != 8 * values * h.particles {
         return Err(damaged(&format!(
             "it holds {} bytes of particle data, {} particles need {}",
             data.len(),
             h.particles,
-            8 * VALUES * h.particles
+            8 * values * h.particles
         )));
     }
     let f = |k: usize| f64::from_bits(u64_at(start + json_len + 8 * k));
@@ -165,11 +174,13 @@ pub fn read<R: DeserializeOwned>(dir: &Path) -> Result<Checkpoint<R>, Checkpoint
         run: h.run,
     };
     for i in 0..h.particles {
-        let k = VALUES * i;
+        let k = values * i;
         c.position.push(DVec2::new(f(k), f(k + 1)));
         c.velocity.push(DVec2::new(f(k + 2), f(k + 3)));
         c.pressure.push(f(k + 4));
-        c.density.push(f(k + 5));
+        if values == VALUES {
+            c.density.push(f(k + 5));
+        }
     }
     Ok(c)
 }
@@ -191,7 +202,9 @@ impl<R> Checkpoint<R> {
         p.position.clone_from(&self.position);
         p.velocity.clone_from(&self.velocity);
         p.pressure.clone_from(&self.pressure);
-        p.density.clone_from(&self.density);
+        if !self.density.is_empty() {
+            p.density.clone_from(&self.density);
+        }
         Ok(SolverState {
             particles: p,
             time: self.time,
