@@ -51,9 +51,9 @@ fn a_wcsph_column_at_rest_holds_the_hydrostatic_pressure() {
     let mean_y = y.iter().sum::<f64>() / n as f64;
     let mean_p = p.pressure[..n].iter().sum::<f64>() / n as f64;
     let (mut syy, mut syp) = (0.0, 0.0);
-    for i in 0..n {
-        syy += (y[i] - mean_y) * (y[i] - mean_y);
-        syp += (y[i] - mean_y) * (p.pressure[i] - mean_p);
+    for (yi, pi) in y.iter().zip(&p.pressure[..n]) {
+        syy += (yi - mean_y) * (yi - mean_y);
+        syp += (yi - mean_y) * (pi - mean_p);
     }
     let slope = syp / syy;
     let departure = ((0..n)
