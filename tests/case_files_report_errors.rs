@@ -359,6 +359,17 @@ fn references_and_drives_that_do_not_fit_the_scene() {
             "output.checkpoint_interval",
             "positive",
         ),
+        ("sph.scheme=\"sph\"", "sph.scheme", "`isph` or `wcsph`"),
+        (
+            "sph.density_diffusion=1.5",
+            "sph.density_diffusion",
+            "[0, 1]",
+        ),
+        (
+            "sph.sound_speed_factor=0",
+            "sph.sound_speed_factor",
+            "> 0",
+        ),
     ];
     for (set, key, words) in cases {
         let e = refuse(&base(), &[set]);

@@ -106,6 +106,25 @@ impl ExactSolution {
         }
     }
 
+    /// The pressure over the density, m^2/s^2, where the solution has a pressure field of
+    /// its own (Taylor-Green: -U^2 / 4 (cos 2kx + cos 2ky) e^{2bt}, k = 2 pi / L; the plate
+    /// flows' pressure is uniform).
+    pub fn kinematic_pressure(&self, x: DVec2, t: f64) -> Option<f64> {
+        match *self {
+            ExactSolution::TaylorGreen {
+                origin,
+                length,
+                speed,
+                ..
+            } => {
+                let r = (x - origin) * (4.0 * PI / length);
+                let e = (self.decay_rate() * t).exp() * speed;
+                Some(-0.25 * e * e * (r.x.cos() + r.y.cos()))
+            }
+            _ => None,
+        }
+    }
+
     /// b in u ~ e^{bt} for Taylor-Green: -8 pi^2 nu / L^2 (analytic.md's -8 pi^2 / Re in
     /// the unit box).
     pub fn decay_rate(&self) -> f64 {
