@@ -63,7 +63,7 @@ const PERFORMANCE: &str = "performance.md";
 const README: &str = "../README.md";
 
 /// Every table, in the order the documents hold them.
-pub const TABLES: [Table; 11] = [
+pub const TABLES: [Table; 14] = [
     Table {
         marker: "headline",
         doc: README,
@@ -92,6 +92,24 @@ pub const TABLES: [Table; 11] = [
         marker: "exact-taylor-green",
         doc: VALIDATION,
         folder: "exact/taylor-green",
+        render: exact,
+    },
+    Table {
+        marker: "cavity-re100-wcsph",
+        doc: VALIDATION,
+        folder: "cavity-wcsph",
+        render: cavity,
+    },
+    Table {
+        marker: "exact-wcsph-poiseuille",
+        doc: VALIDATION,
+        folder: "exact-wcsph/poiseuille",
+        render: exact,
+    },
+    Table {
+        marker: "exact-wcsph-taylor-green",
+        doc: VALIDATION,
+        folder: "exact-wcsph/taylor-green",
         render: exact,
     },
     Table {
@@ -494,6 +512,16 @@ fn preconditioner_flag(summary: &Value) -> Option<String> {
         .then(|| format!("--set solver.preconditioner={used}"))
 }
 
+/// The `--set sph.scheme=...` flag of a run whose summary names a scheme other than the
+/// default (ISPH).
+fn scheme_flag(summary: &Value) -> Option<String> {
+    summary
+        .get("scheme")
+        .and_then(Value::as_str)
+        .filter(|s| *s != crate::scene::case::Scheme::default().name())
+        .map(|s| format!("--set sph.scheme={s}"))
+}
+
 /// The preconditioner a run's summary names (Jacobi's where it names none).
 fn preconditioner_used(summary: &Value) -> &str {
     summary
@@ -740,6 +768,7 @@ fn cavity(src: &Source) -> Result<String> {
     ]);
     let mut commands = Vec::new();
     let mut hosts = Vec::new();
+    let mut densities = Vec::new();
     for (n, dir) in &runs {
         let path = dir.join("summary.json");
         let s = read_json(&path)?;
@@ -750,7 +779,13 @@ fn cavity(src: &Source) -> Result<String> {
                 path.display()
             );
         }
-        let solver = preconditioner_flag(&s).map_or(String::new(), |f| format!(" {f}"));
+        let scheme = scheme_flag(&s);
+        // A scheme without a pressure solve has no preconditioner to name.
+        let solver = match &scheme {
+            Some(f) => format!(" {f}"),
+            None => preconditioner_flag(&s).map_or(String::new(), |f| format!(" {f}")),
+        };
+        densities.push(opt(&s, "density_error_max"));
         commands.push(format!(
             "tangent run cases/cavity-re100.toml --resolution {n}{solver} --set output.vtk=false --out {}/re100-{n}",
             src.shown
@@ -761,19 +796,31 @@ fn cavity(src: &Source) -> Result<String> {
             n.to_string(),
             format!("{}", num(&s, &path, "particles")?),
             backend_of(&s),
-            preconditioner_used(&s).into(),
+            match scheme {
+                Some(_) => "-".into(),
+                None => preconditioner_used(&s).into(),
+            },
             text(&s, &path, "status")?.into(),
             format!("{}", num(&s, &path, "steps")?),
             sig(num(&s, &path, "simulated_time_s")?, 4),
             fixed(Some(num(&s, &path, "wall_time_s")?), 1),
             sci(Some(num(&s, &path, "particle_steps_per_s")?), 2),
-            fixed(Some(num(&s, &path, "ppe_iterations_mean")?), 1),
+            match scheme {
+                Some(_) => "-".into(),
+                None => fixed(Some(num(&s, &path, "ppe_iterations_mean")?), 1),
+            },
             e("u_centerline_linf"),
             e("u_centerline_l2"),
             e("v_centerline_linf"),
             e("v_centerline_l2"),
             format!("{}", num(&s, &path, "wall_crossings")?),
         ]);
+    }
+    if densities.iter().any(Option::is_some) {
+        md.head.push("max abs(rho / rho0 - 1)");
+        for (row, d) in md.rows.iter_mut().zip(&densities) {
+            row.push(sci(*d, 2));
+        }
     }
     let (hw, column) = hardware(&hosts);
     if let Some(c) = column {
@@ -816,6 +863,7 @@ fn exact(src: &Source) -> Result<String> {
     let mut hosts = Vec::new();
     let mut resolutions = Vec::new();
     let mut solvers: Vec<Option<String>> = Vec::new();
+    let mut schemes: Vec<Option<String>> = Vec::new();
     for (k, r) in rows.iter().enumerate() {
         let row = |key: &str| num(r, &path, key).with_context(|| format!("row {}", k + 1));
         let n = row("spacings")? as u32;
@@ -836,7 +884,12 @@ fn exact(src: &Source) -> Result<String> {
             _ => None,
         };
         hosts.push(host_of(summary.as_ref(), &run, &src.dir)?);
-        solvers.push(summary.as_ref().and_then(preconditioner_flag));
+        let scheme = summary.as_ref().and_then(scheme_flag);
+        solvers.push(match scheme {
+            Some(_) => None,
+            None => summary.as_ref().and_then(preconditioner_flag),
+        });
+        schemes.push(scheme);
         let mut cells = vec![
             n.to_string(),
             format!("{}", row("particles")?),
@@ -868,6 +921,13 @@ fn exact(src: &Source) -> Result<String> {
                 "{}: its runs used more than one preconditioner",
                 path.display()
             )
+        }
+        Some(Some(f)) => flags += &format!(" {f}"),
+        _ => {}
+    }
+    match schemes.first() {
+        Some(first) if schemes.iter().any(|f| f != first) => {
+            bail!("{}: its runs used more than one scheme", path.display())
         }
         Some(Some(f)) => flags += &format!(" {f}"),
         _ => {}
