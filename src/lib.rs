@@ -97,6 +97,7 @@ pub mod run;
 pub mod scene;
 pub mod sph;
 pub mod state;
+pub mod study;
 pub mod sweep;
 pub mod validate;
 

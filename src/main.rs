@@ -38,6 +38,9 @@ enum Command {
     Validate(cli::validate::ValidateArgs),
     /// Write the results tables of docs/ from the run folders under results/.
     Report(cli::report::ReportArgs),
+    /// Run every point of a study (a base case and the overrides that vary it) and tabulate
+    /// each point's error against its wall time, with the Pareto front.
+    Study(cli::study::StudyArgs),
 }
 
 fn main() -> ExitCode {
@@ -78,6 +81,7 @@ fn real_main() -> Result<ExitCode> {
         Command::Bench(args) => cli::bench::main(args)?,
         Command::Validate(args) => cli::validate::main(args, &stop)?,
         Command::Report(args) => cli::report::main(args)?,
+        Command::Study(args) => return cli::study::main(args, &stop),
     }
     Ok(ExitCode::SUCCESS)
 }

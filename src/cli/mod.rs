@@ -6,6 +6,7 @@ pub mod info;
 pub mod plan;
 pub mod report;
 pub mod run;
+pub mod study;
 pub mod validate;
 
 use anyhow::Result;

@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The embedded font is a valid TrueType file; failure here is a build defect.
@@ -15,7 +15,7 @@ fn register_font() {
     });
 }
 
-fn to_io(e: impl std::fmt::Display) -> std::io::Error {
+pub(crate) fn to_io(e: impl std::fmt::Display) -> std::io::Error {
     std::io::Error::other(e.to_string())
 }
 

@@ -22,6 +22,7 @@ use case::{CaseFile, ReferenceData, ShapeKind, SideCondition, WallTreatment};
 pub use error::CaseError;
 use geometry::{Shape, Wall};
 use glam::DVec2;
+pub use parse::canonical_key;
 use std::path::Path;
 
 /// The most particles a scene's starting lattice may hold: beyond it the memory for one
