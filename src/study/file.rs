@@ -68,6 +68,12 @@ pub const KEYS: &[StudyKey] = &[
         meaning: "the summary.json key of the error: keys joined by dots, a number indexing an array (`errors.u_centerline_linf`)",
     },
     StudyKey {
+        name: "metrics.reference",
+        kind: "number",
+        default: "none: the value is the error",
+        meaning: "a reference value of `metrics.error`'s key, where that key is a result rather than an error: the error is then |value - reference| / |reference|",
+    },
+    StudyKey {
         name: "metrics.error_label",
         kind: "string",
         default: "the key",
@@ -166,6 +172,8 @@ fn safe(s: &str) -> String {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Metrics {
     pub error: String,
+    /// Where set, the error is the key's value's distance from it, relative.
+    pub reference: Option<f64>,
     pub error_label: String,
     pub extra: Vec<String>,
 }
@@ -388,16 +396,16 @@ impl Parser<'_> {
     }
 
     fn missing(&self, key: &str) -> CaseError {
-        let k = KEYS.iter().find(|k| k.name == key);
-        let what = k.map_or(String::new(), |k| format!(" ({})", k.meaning));
-        let leaf = key.rsplit('.').next().unwrap_or(key);
-        self.error(
-            key,
-            format!(
-                "missing field `{leaf}`: expected a {}{what}",
-                k.map_or("value", |k| k.kind)
-            ),
-        )
+        let children: Vec<String> = KEYS
+            .iter()
+            .filter_map(|k| k.name.strip_prefix(&format!("{key}.")))
+            .map(|c| format!("`{c}`"))
+            .collect();
+        let expected = match KEYS.iter().find(|k| k.name == key) {
+            Some(k) => format!("a {} ({})", k.kind, k.meaning),
+            None => format!("the table [{key}] with keys {}", children.join(", ")),
+        };
+        self.error(key, format!("missing field `{key}`: expected {expected}"))
     }
 
     fn wrong(&self, key: &str, expected: &str, found: &toml::Value) -> CaseError {
@@ -704,6 +712,13 @@ impl Parser<'_> {
                 format!("expected summary.json keys joined by dots, found {error:?}"),
             ));
         }
+        let reference = match m.get("reference") {
+            None => None,
+            Some(v) => match v.as_float().or(v.as_integer().map(|i| i as f64)) {
+                Some(r) if r.is_finite() && r != 0.0 => Some(r),
+                _ => return Err(self.wrong("metrics.reference", "a number, not 0", v)),
+            },
+        };
         let error_label = self
             .text(m, "metrics", "error_label")?
             .unwrap_or_else(|| error.clone());
@@ -720,6 +735,7 @@ impl Parser<'_> {
         };
         Ok(Metrics {
             error,
+            reference,
             error_label,
             extra,
         })

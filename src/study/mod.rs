@@ -72,6 +72,8 @@ pub struct StudyRecord {
     pub set: Vec<String>,
     pub columns: Vec<String>,
     pub error_metric: String,
+    /// Where set, each row's error is |value - reference| / |reference|.
+    pub error_reference: Option<f64>,
     pub error_label: String,
     pub extra_metrics: Vec<String>,
     pub rows: Vec<Row>,
@@ -230,6 +232,7 @@ pub fn run(
         set: study.set.iter().map(Override::assignment).collect(),
         columns: study.columns.clone(),
         error_metric: study.metrics.error.clone(),
+        error_reference: study.metrics.reference,
         error_label: study.metrics.error_label.clone(),
         extra_metrics: study.metrics.extra.clone(),
         rows,
@@ -318,7 +321,12 @@ fn row_of(
             }
         }
     };
-    let error = number("metrics.error", &study.metrics.error)?;
+    let error = number("metrics.error", &study.metrics.error)?.map(|v| {
+        study
+            .metrics
+            .reference
+            .map_or(v, |r| (v - r).abs() / r.abs())
+    });
     let extra = study
         .metrics
         .extra
@@ -459,6 +467,15 @@ pub fn markdown_table(record: &StudyRecord) -> String {
     s
 }
 
+/// How the tables say what the error is: the summary key, and the reference it is
+/// measured from where the study gives one.
+pub fn error_meaning(record: &StudyRecord) -> String {
+    match record.error_reference {
+        Some(r) => format!("|`{}` - {r}| / {}", record.error_metric, r.abs()),
+        None => format!("`{}`", record.error_metric),
+    }
+}
+
 fn csv_cell(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
@@ -490,7 +507,7 @@ fn write_outputs(record: &StudyRecord, out: &Path) -> std::io::Result<()> {
     let mut csv = format!(
         "# study {}: error = {} from each point's summary.json; empty where it does not apply\n{}\n",
         record.name,
-        record.error_metric,
+        error_meaning(record).replace('`', ""),
         head.iter()
             .map(|h| csv_cell(h))
             .collect::<Vec<_>>()
@@ -524,14 +541,14 @@ fn write_outputs(record: &StudyRecord, out: &Path) -> std::io::Result<()> {
         md += &format!("{}\n\n", record.description);
     }
     md += &format!(
-        "Base case `{}`{}; error: `{}`; Pareto: no other point has both a smaller wall time and a smaller error.\n\n",
+        "Base case `{}`{}; error: {}; Pareto: no other point is as fast and as accurate and better in one of the two.\n\n",
         record.case,
         if record.set.is_empty() {
             String::new()
         } else {
             format!(" with `{}`", record.set.join("`, `"))
         },
-        record.error_metric
+        error_meaning(record)
     );
     md += &markdown_table(record);
     write_atomic(&out.join("study.md"), md.as_bytes())?;
