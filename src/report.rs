@@ -59,11 +59,12 @@ struct Source<'a> {
 
 const VALIDATION: &str = "validation.md";
 const PERFORMANCE: &str = "performance.md";
+const STUDIES: &str = "studies.md";
 /// The README sits beside docs/.
 const README: &str = "../README.md";
 
 /// Every table, in the order the documents hold them.
-pub const TABLES: [Table; 12] = [
+pub const TABLES: [Table; 13] = [
     Table {
         marker: "headline",
         doc: README,
@@ -135,6 +136,12 @@ pub const TABLES: [Table; 12] = [
         doc: PERFORMANCE,
         folder: "bench-gpu-jacobi",
         render: bench,
+    },
+    Table {
+        marker: "study-kernels",
+        doc: STUDIES,
+        folder: "studies/kernels",
+        render: study,
     },
 ];
 
@@ -1537,6 +1544,52 @@ fn bench(src: &Source) -> Result<String> {
         md.prepend("host", c);
     }
     Ok(head(&[command], "", &hw) + "\n" + &md.render() + &bench_fit(rows, &path)?)
+}
+
+/// `tangent study`: a folder's study.json, each row's numbers read again from its point's
+/// summary.json, and the folder's cost_accuracy.png.
+fn study(src: &Source) -> Result<String> {
+    let path = src.dir.join("study.json");
+    let mut record = crate::study::StudyRecord::read(&path).map_err(|e| anyhow!(e))?;
+    let summaries = crate::study::reread(&mut record, &src.dir).map_err(|e| anyhow!(e))?;
+    let mut hosts = Vec::new();
+    for (row, summary) in record.rows.iter().zip(&summaries) {
+        if let Some(s) = summary {
+            hosts.push(host_of(Some(s), &src.dir.join(&row.point), &src.dir)?);
+        }
+    }
+    let mut backends: Vec<&str> = record
+        .rows
+        .iter()
+        .filter_map(|r| r.backend.as_deref())
+        .collect();
+    backends.sort_unstable();
+    backends.dedup();
+    let flag = match backends.as_slice() {
+        [] | ["cpu"] => String::new(),
+        [b] => format!(" --backend {b}"),
+        many => bail!(
+            "{}: the points ran on more than one backend ({}); one command cannot make them",
+            path.display(),
+            many.join(", ")
+        ),
+    };
+    let command = format!(
+        "tangent study {}{flag} --out {}",
+        record.study_file, src.shown
+    );
+    let (hw, _) = hardware(&hosts);
+    let notes = format!(
+        "Error: {}. Pareto: no other point is as fast and as accurate, and better in one of the two.\n",
+        crate::study::error_meaning(&record)
+    );
+    Ok(head(&[command], &notes, &hw)
+        + "\n"
+        + &crate::study::markdown_table(&record)
+        + &format!(
+            "\n![{}: error against wall time](../{}/cost_accuracy.png)\n",
+            record.name, src.shown
+        ))
 }
 
 /// The power laws in N of each (backend, preconditioner) with two rows or more, as

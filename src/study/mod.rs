@@ -352,6 +352,56 @@ fn row_of(
     })
 }
 
+/// Reads each row's numbers again from its point's summary.json under `dir` (a row that ran
+/// must have one) and marks the Pareto front again: the report's tables follow the run
+/// folders. Returns each row's summary (none for a point that did not run).
+pub fn reread(record: &mut StudyRecord, dir: &Path) -> Result<Vec<Option<Value>>, String> {
+    let mut summaries = Vec::new();
+    for r in &mut record.rows {
+        if r.status == NOT_RUN || r.status == REFUSED {
+            summaries.push(None);
+            continue;
+        }
+        let path = dir.join(&r.point).join("summary.json");
+        let summary: Value = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .ok_or_else(|| {
+                format!(
+                    "{}: the row of point `{}` (status {}) has no readable summary.json there",
+                    dir.join("study.json").display(),
+                    r.point,
+                    r.status
+                )
+            })?;
+        let status = summary["status"].as_str().unwrap_or("").to_string();
+        let value = |key: &str| metric(&summary, key).and_then(Value::as_f64);
+        let error = value(&record.error_metric);
+        if reached_end(&status) && error.is_none() {
+            return Err(format!(
+                "{}: no number at `{}`",
+                path.display(),
+                record.error_metric
+            ));
+        }
+        r.error = error.map(|v| {
+            record
+                .error_reference
+                .map_or(v, |x| (v - x).abs() / x.abs())
+        });
+        r.extra = record.extra_metrics.iter().map(|m| value(m)).collect();
+        r.wall_time_s = value("wall_time_s");
+        r.particles = summary["particles"].as_u64();
+        r.steps = summary["steps"].as_u64();
+        r.particle_steps = r.particles.zip(r.steps).map(|(p, s)| p as f64 * s as f64);
+        r.backend = summary["backend"].as_str().map(str::to_string);
+        r.status = status;
+        summaries.push(Some(summary));
+    }
+    mark_pareto(&mut record.rows);
+    Ok(summaries)
+}
+
 /// Which of the (cost, error) pairs no other pair beats: another with both at most
 /// these and one less. Pairs with a non-finite value take no part (and are not marked).
 pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {

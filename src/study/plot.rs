@@ -68,10 +68,15 @@ pub fn cost_accuracy(path: &Path, record: &StudyRecord) -> std::io::Result<()> {
     let points: Vec<(f64, f64)> = record.rows.iter().filter_map(plotted).collect();
     let (x, x_ticks) = span(points.iter().map(|p| p.0));
     let (y, y_ticks) = span(points.iter().map(|p| p.1));
+    // Each point is labelled with its resolution: particles across, or the spacing.
     let resolution = record
         .columns
         .iter()
-        .position(|c| c == super::file::RESOLUTION);
+        .position(|c| c.starts_with("resolution"));
+    let prefix = match resolution.map(|i| record.columns[i].as_str()) {
+        Some("resolution.spacing") => "dx = ",
+        _ => "N = ",
+    };
     let tmp = path.with_extension("tmp.png");
     {
         let root = BitMapBackend::new(&tmp, (960, 680)).into_drawing_area();
@@ -131,7 +136,7 @@ pub fn cost_accuracy(path: &Path, record: &StudyRecord) -> std::io::Result<()> {
             chart
                 .draw_series(shown.iter().filter(|p| !p.2.is_empty()).map(|p| {
                     EmptyElement::at((p.0, p.1))
-                        + Text::new(format!("N = {}", p.2), (12, -22), ("sans-serif", 13))
+                        + Text::new(format!("{prefix}{}", p.2), (12, -22), ("sans-serif", 13))
                 }))
                 .map_err(to_io)?;
         }
