@@ -33,8 +33,9 @@
 //! case: what a run measures (the diagnostics, the cavity's centre lines against Ghia, the
 //! cylinder's wake and drag, exact-solution samples) is a [`probe::Probe`], whose state
 //! travels in the checkpoint. [`sweep`] runs a benchmark over resolutions or Reynolds
-//! numbers against the published data of [`validate`], and [`report`] writes the docs'
-//! tables from the run folders.
+//! numbers against the published data of [`validate`], [`study`] runs a base case over
+//! axes of overrides and weighs each point's error against its wall time, and [`report`]
+//! writes the docs' tables from the run folders.
 //!
 //! # Library use
 //!

@@ -188,7 +188,9 @@ mod tests {
         assert_eq!(tick(&0.0002), "2e-4");
         let (range, ticks) = span([0.05, 0.07].into_iter());
         assert!(range.start < 0.05 && range.end > 0.07);
-        assert_eq!(ticks.len(), 5, "{ticks:?}");
+        // 0.05 / 1.4 to 0.07 * 1.4: every hundredth from 0.04 to 0.09.
+        assert_eq!(ticks.len(), 6, "{ticks:?}");
+        assert!((ticks[0] - 0.04).abs() < 1e-12 && (ticks[5] - 0.09).abs() < 1e-12);
         let (_, ticks) = span([1.0, 5e4].into_iter());
         assert!(ticks.contains(&10.0) && !ticks.contains(&20.0), "{ticks:?}");
     }
