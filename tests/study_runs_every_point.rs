@@ -243,3 +243,48 @@ fn a_metric_absent_from_a_summary_names_the_point_and_the_study_key() {
         "{message}"
     );
 }
+
+#[test]
+fn a_point_the_wall_time_stops_goes_on_from_its_checkpoint_with_reuse() {
+    let dir = common::scratch("study-resume");
+    // The cavity at 31 across to steady state: several seconds, well past a 1 s limit.
+    let file = study(
+        &dir,
+        "cavity.toml",
+        r#"
+case = "cavity-re100"
+[set]
+output.vtk = false
+output.checkpoint_interval = 20.0
+[[axis]]
+key = "resolution"
+values = [31, 11]
+[metrics]
+error = "errors.u_centerline_linf"
+"#,
+    );
+    let out = dir.join("out");
+    succeeds(&run_study(&file, &out, &["--max-wall-time", "1"]));
+    let r = record(&out);
+    if r.rows[0].status != "wall-time" {
+        eprintln!(
+            "skipped: the first point ended ({}) before the 1 s limit",
+            r.rows[0].status
+        );
+        return;
+    }
+    assert_eq!(r.rows[1].status, "not run");
+    assert!(r.rows[0].steps.unwrap() > 0 && r.rows[0].error.is_none());
+    assert!(out.join(&r.rows[0].point).join("checkpoint.bin").is_file());
+
+    succeeds(&run_study(&file, &out, &["--reuse"]));
+    let r = record(&out);
+    assert_eq!(r.rows[0].status, "steady");
+    assert!(r.rows[1].status == "steady" || r.rows[1].status == "completed");
+    assert!(r.rows[0].error.is_some() && r.rows[1].error.is_some());
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join(&r.rows[0].point).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(summary["resumed"], true, "the stopped point went on");
+}

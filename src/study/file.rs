@@ -276,7 +276,7 @@ impl Study {
             (None, Some(v)) => p.listed(v)?,
         };
         for (i, pt) in points.iter().enumerate() {
-            if let Some(j) = points[..i].iter().position(|q| q.overrides == pt.overrides) {
+            if let Some(j) = points[..i].iter().position(|q| q.folder == pt.folder) {
                 let key = if doc.contains_key("point") {
                     format!("point[{i}]")
                 } else {
@@ -284,7 +284,12 @@ impl Study {
                 };
                 return Err(p.error(
                     &key,
-                    format!("point {} is point {} again (`{}`)", i + 1, j + 1, pt.folder),
+                    format!(
+                        "point {} is point {} again: both run in the folder `{}`",
+                        i + 1,
+                        j + 1,
+                        pt.folder
+                    ),
                 ));
             }
         }

@@ -46,6 +46,7 @@ pub struct Row {
     pub status: String,
     /// Why a point failed or was refused.
     pub message: Option<String>,
+    /// The error, where the run reached its end (`completed`, `steady`).
     pub error: Option<f64>,
     pub wall_time_s: Option<f64>,
     /// Particles (fluid and wall) times steps.
@@ -299,9 +300,10 @@ fn row_of(
     let status = summary["status"].as_str().unwrap_or("").to_string();
     let ended = reached_end(&status);
     let number = |key: &str, path: &str| -> Result<Option<f64>, CaseError> {
+        // A run that stopped short has no error yet, whatever its probes wrote.
         match metric(summary, path).and_then(Value::as_f64) {
+            _ if !ended => Ok(None),
             Some(v) => Ok(Some(v)),
-            None if !ended => Ok(None),
             None => {
                 let (near, keys) = keys_near(summary, path);
                 let place = if near.is_empty() {
@@ -375,9 +377,11 @@ pub fn reread(record: &mut StudyRecord, dir: &Path) -> Result<Vec<Option<Value>>
                 )
             })?;
         let status = summary["status"].as_str().unwrap_or("").to_string();
+        let ended = reached_end(&status);
         let value = |key: &str| metric(&summary, key).and_then(Value::as_f64);
-        let error = value(&record.error_metric);
-        if reached_end(&status) && error.is_none() {
+        let measured = |key: &str| if ended { value(key) } else { None };
+        let error = measured(&record.error_metric);
+        if ended && error.is_none() {
             return Err(format!(
                 "{}: no number at `{}`",
                 path.display(),
@@ -389,7 +393,7 @@ pub fn reread(record: &mut StudyRecord, dir: &Path) -> Result<Vec<Option<Value>>
                 .error_reference
                 .map_or(v, |x| (v - x).abs() / x.abs())
         });
-        r.extra = record.extra_metrics.iter().map(|m| value(m)).collect();
+        r.extra = record.extra_metrics.iter().map(|m| measured(m)).collect();
         r.wall_time_s = value("wall_time_s");
         r.particles = summary["particles"].as_u64();
         r.steps = summary["steps"].as_u64();
