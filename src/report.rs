@@ -1558,6 +1558,28 @@ fn study(src: &Source) -> Result<String> {
             hosts.push(host_of(Some(s), &src.dir.join(&row.point), &src.dir)?);
         }
     }
+    let (hw, column) = hardware(&hosts);
+    let mut table = crate::study::markdown_table(&record);
+    if let Some(column) = column {
+        // One cell a row that ran; the rows that did not run name no machine.
+        let mut tags = column.into_iter();
+        let cells: Vec<String> = summaries
+            .iter()
+            .map(|s| match s {
+                Some(_) => tags.next().unwrap_or_default(),
+                None => "-".into(),
+            })
+            .collect();
+        table = table
+            .lines()
+            .enumerate()
+            .map(|(k, line)| match k {
+                0 => format!("| host {line}\n"),
+                1 => format!("|---{line}\n"),
+                _ => format!("| {} {line}\n", cells[k - 2]),
+            })
+            .collect();
+    }
     let mut backends: Vec<&str> = record
         .rows
         .iter()
@@ -1578,14 +1600,13 @@ fn study(src: &Source) -> Result<String> {
         "tangent study {}{flag} --out {}",
         record.study_file, src.shown
     );
-    let (hw, _) = hardware(&hosts);
     let notes = format!(
         "Error: {}. Pareto: no other point is as fast and as accurate, and better in one of the two.\n",
         crate::study::error_meaning(&record)
     );
     Ok(head(&[command], &notes, &hw)
         + "\n"
-        + &crate::study::markdown_table(&record)
+        + &table
         + &format!(
             "\n![{}: error against wall time](../{}/cost_accuracy.png)\n",
             record.name, src.shown

@@ -1,4 +1,4 @@
-//! The study tables of docs/ read each point's numbers from its summary.json: a changed
+//! The study tables of docs/ read each point's numbers and machine from its summary.json: a changed
 //! number there changes the table, and the Pareto front is marked again from the runs.
 
 mod common;
@@ -76,4 +76,34 @@ fn a_changed_error_in_a_point_summary_changes_the_study_table() {
         format!("{e:#}").contains(&slowest.point),
         "a run's missing summary is named: {e:#}"
     );
+}
+
+#[test]
+fn points_run_on_two_machines_are_numbered_by_machine() {
+    let root = common::scratch("study-table-hosts");
+    let results = root.join("results");
+    let dir = results.join("studies/kernels");
+    copy_tree(&common::repo().join("results/studies/kernels"), &dir);
+    let record = tangent::study::StudyRecord::read(&dir.join("study.json")).unwrap();
+    let path = dir.join(&record.rows[0].point).join("summary.json");
+    let mut summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    summary["host"]["cpu_model"] = serde_json::json!("Another CPU");
+    std::fs::write(&path, serde_json::to_string_pretty(&summary).unwrap()).unwrap();
+    let paths = Paths {
+        results,
+        docs: root.join("docs"),
+        cases: common::repo().join("cases"),
+    };
+    let text = report::render(&paths)
+        .unwrap()
+        .into_iter()
+        .find(|b| b.marker == "study-kernels")
+        .unwrap()
+        .text;
+    assert!(text.contains("Hardware: [1] Another CPU"), "{text}");
+    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| ")).collect();
+    assert!(rows[0].starts_with("| host | `resolution`"), "{text}");
+    assert!(rows[1].starts_with("| [1] | 21 |"), "{text}");
+    assert!(rows[2].starts_with("| [2] | 41 |"), "{text}");
 }
