@@ -1,5 +1,6 @@
-//! The study tables of docs/ read each point's numbers and machine from its summary.json: a changed
-//! number there changes the table, and the Pareto front is marked again from the runs.
+//! The study tables of docs/ read each point's numbers and machine from its summary.json:
+//! a changed number there changes the table, the Pareto front is marked again from the
+//! runs, and points run on two machines are numbered by machine.
 
 mod common;
 
