@@ -99,7 +99,7 @@ impl Particles {
             // its density starts at what the equation of state gives the exact pressure,
             // or the start's imbalance sends sound waves through the flow.
             if scene.scheme == crate::scene::case::Scheme::Wcsph {
-                let tait = crate::sph::wcsph::Tait::of(scene);
+                let tait = scene.tait();
                 for i in 0..p.n_fluid {
                     if let Some(pk) = exact.kinematic_pressure(p.position[i], 0.0) {
                         p.density[i] = scene.density * (1.0 + tait.excess(scene.density * pk));

@@ -365,11 +365,7 @@ fn references_and_drives_that_do_not_fit_the_scene() {
             "sph.density_diffusion",
             "[0, 1]",
         ),
-        (
-            "sph.sound_speed_factor=0",
-            "sph.sound_speed_factor",
-            "> 0",
-        ),
+        ("sph.sound_speed_factor=0", "sph.sound_speed_factor", "> 0"),
     ];
     for (set, key, words) in cases {
         let e = refuse(&base(), &[set]);

@@ -16,7 +16,6 @@ use tangent::gpu::passes::{Continuity, EquationOfState, PressureForce, WcsphCons
 use tangent::gpu::solver::GpuSolver;
 use tangent::gpu::state::{GpuState, Scales};
 use tangent::gpu::{AdapterChoice, GpuContext};
-use tangent::sph::wcsph::{ContinuityParams, Tait};
 use tangent::{Particles, Scene};
 
 const WCSPH: &str = "sph.scheme=\"wcsph\"";
@@ -35,7 +34,7 @@ fn seeded() -> (CpuSolver, Particles, NeighbourLists, GhostLists, f64) {
     let (nl, gl) = solver.neighbourhood().unwrap();
     let s = &solver.scene;
     let mut p = solver.particles.clone();
-    let (pressure, density) = equation_of_state(&p, &nl, &s.kernel, Tait::of(s), s.body_force);
+    let (pressure, density) = equation_of_state(&p, &nl, &s.kernel, s.tait(), s.body_force);
     p.pressure = pressure;
     p.density = density;
     let dt = solver.next_dt();
@@ -138,7 +137,7 @@ fn pressure_force_matches_its_twin() {
     let s = &solver.scene;
     let nb = neighbourhood(s, &p, &nl, &gl);
     let v_star = viscous(&nb, s.nu(), s.body_force, dt);
-    let cpu = pressure_force(&nb, &v_star, Tait::of(s), s.body_force, dt);
+    let cpu = pressure_force(&nb, &v_star, s.tait(), s.body_force, dt);
     let (state, constants) = upload(&ctx, &solver, &p, &nl, &gl, dt);
     let scales = Scales::of(s);
     state.write_v_star(&ctx, &v_star, scales);
@@ -164,10 +163,10 @@ fn continuity_matches_its_twin() {
     let (solver, p, nl, gl, dt) = seeded();
     let s = &solver.scene;
     let nb = neighbourhood(s, &p, &nl, &gl);
-    let tait = Tait::of(s);
+    let tait = s.tait();
     let v_star = viscous(&nb, s.nu(), s.body_force, dt);
     let v = pressure_force(&nb, &v_star, tait, s.body_force, dt);
-    let cpu = continuity(&nb, &v, ContinuityParams::of(s), tait, s.body_force, dt);
+    let cpu = continuity(&nb, &v, s.continuity(), tait, s.body_force, dt);
     let (state, constants) = upload(&ctx, &solver, &p, &nl, &gl, dt);
     let scales = Scales::of(s);
     state.write_v_star(&ctx, &v, scales);

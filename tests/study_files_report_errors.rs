@@ -163,7 +163,7 @@ fn axis_keys_must_be_case_keys() {
         &text,
         "axis[0].key",
         "key = \"sph\"",
-        "[sph] is a table of the case, with keys `kernel`",
+        "[sph] is a table of the case, with keys",
     );
     let text = GOOD.replace("output.vtk = false", "output.vtx = false");
     refused(

@@ -12,7 +12,6 @@ use crate::scene::Scene;
 use crate::scene::case::Preconditioner;
 use crate::sph::drive::FlowDrive;
 use crate::sph::wall_force::WallForce;
-use crate::sph::wcsph::{ContinuityParams, Tait};
 use crate::state::SolverState;
 use glam::DVec2;
 use rayon::prelude::*;
@@ -283,7 +282,7 @@ impl CpuSolver {
         };
         if self.plan.has(Stage::EquationOfState) {
             let (pressure, density) =
-                stages::equation_of_state(&self.particles, &nl, &s.kernel, Tait::of(s), force);
+                stages::equation_of_state(&self.particles, &nl, &s.kernel, s.tait(), force);
             self.particles.pressure = pressure;
             self.particles.density = density;
             lap(Stage::EquationOfState.name());
@@ -350,10 +349,10 @@ impl CpuSolver {
                     pressure_solve(s, &nb, &v_star, dt, force, spare_system, &mut lap, step)?;
                 (v, pressure, None, pcg, coarse_fallback, Some(system))
             } else {
-                let tait = Tait::of(s);
+                let tait = s.tait();
                 let v = stages::pressure_force(&nb, &v_star, tait, force, dt);
                 lap(Stage::PressureForce.name());
-                let density = stages::continuity(&nb, &v, ContinuityParams::of(s), tait, force, dt);
+                let density = stages::continuity(&nb, &v, s.continuity(), tait, force, dt);
                 if let Some(particle) = density
                     .par_iter()
                     .position_first(|x| !(x.is_finite() && *x > 0.0))

@@ -123,6 +123,23 @@ impl Scene {
         }
     }
 
+    /// WCSPH's equation of state: the fluid's density and the scene's speed of sound.
+    pub fn tait(&self) -> crate::sph::wcsph::Tait {
+        crate::sph::wcsph::Tait {
+            rho0: self.density,
+            c0: self.sound_speed,
+        }
+    }
+
+    /// WCSPH's continuity settings: the delta-SPH coefficient, h and the speed of sound.
+    pub fn continuity(&self) -> crate::sph::wcsph::ContinuityParams {
+        crate::sph::wcsph::ContinuityParams {
+            delta: self.density_diffusion,
+            h: self.kernel.h,
+            c0: self.sound_speed,
+        }
+    }
+
     /// Kinematic viscosity nu = mu / rho.
     pub fn nu(&self) -> f64 {
         self.viscosity / self.density

@@ -5,7 +5,6 @@
 //! (|v| / c0)^2: the device's f32 keeps its digits that way, and both backends evaluate
 //! the same expressions in it.
 
-use crate::scene::Scene;
 use glam::DVec2;
 
 /// The Tait equation of state p = c0^2 rho0 / gamma ((rho / rho0)^gamma - 1), gamma = 7.
@@ -20,13 +19,6 @@ pub struct Tait {
 pub const GAMMA: f64 = 7.0;
 
 impl Tait {
-    pub fn of(scene: &Scene) -> Tait {
-        Tait {
-            rho0: scene.density,
-            c0: scene.sound_speed,
-        }
-    }
-
     /// p of a density excess d = rho / rho0 - 1. (1 + d)^7 - 1 is expanded so that a
     /// small d keeps its digits, which (1 + d)^7 - 1 in floating point would cancel.
     pub fn pressure(&self, d: f64) -> f64 {
@@ -52,14 +44,6 @@ pub struct ContinuityParams {
 }
 
 impl ContinuityParams {
-    pub fn of(scene: &Scene) -> ContinuityParams {
-        ContinuityParams {
-            delta: scene.density_diffusion,
-            h: scene.kernel.h,
-            c0: scene.sound_speed,
-        }
-    }
-
     /// The hydrostatic part of d_j - d_i under a body force: rho0 F . (r_j - r_i) / c0^2
     /// over rho0, which the diffusion leaves alone (a fluid at rest under gravity keeps
     /// its density gradient). `rij` is r_i - r_j.
