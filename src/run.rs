@@ -283,7 +283,10 @@ pub fn run(backend: &mut dyn Backend, opts: &RunOptions) -> Result<Summary, RunE
         Ok::<(), RunError>(())
     };
 
-    let mut progress = Progress::new(opts.progress);
+    let mut progress = Progress::new(
+        opts.progress,
+        crate::plan::Plan::for_scene(&scene).has_pressure_solve(),
+    );
     let mut status = "completed";
     let mut failure = None;
     let end = scene.time.end * (1.0 - 1e-12);
@@ -448,11 +451,13 @@ fn summarise(
 struct Progress {
     bar: ProgressBar,
     lines: bool,
+    /// The plan solves a pressure equation, whose iterations the lines show.
+    solves: bool,
     last_line: Instant,
 }
 
 impl Progress {
-    fn new(show: bool) -> Progress {
+    fn new(show: bool, solves: bool) -> Progress {
         let bar = if !show || !std::io::stderr().is_terminal() {
             ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden())
         } else {
@@ -467,6 +472,7 @@ impl Progress {
         };
         Progress {
             lines: show && bar.is_hidden(),
+            solves,
             bar,
             last_line: Instant::now(),
         }
@@ -475,18 +481,26 @@ impl Progress {
     fn show(&mut self, scene: &Scene, steps: u64, t: f64, report: &StepReport) {
         let fraction = (t / scene.time.end).min(1.0);
         self.bar.set_position((fraction * 1000.0) as u64);
+        let (iterations, solve) = match self.solves {
+            true => (
+                format!(" PCG {}", report.pcg.iterations),
+                format!(
+                    " PCG {} res {:.1e}",
+                    report.pcg.iterations, report.pcg.relative_residual
+                ),
+            ),
+            false => (String::new(), String::new()),
+        };
         self.bar.set_message(format!(
-            "step {steps} t = {t:.4e} s dt = {:.3e} s PCG {}",
-            report.dt, report.pcg.iterations
+            "step {steps} t = {t:.4e} s dt = {:.3e} s{iterations}",
+            report.dt
         ));
         if self.lines && self.last_line.elapsed().as_secs() >= 30 {
             self.last_line = Instant::now();
             eprintln!(
-                "{}: step {steps} t = {t:.4e} s ({:.1}%) PCG {} res {:.1e}",
+                "{}: step {steps} t = {t:.4e} s ({:.1}%){solve}",
                 scene.name,
                 100.0 * fraction,
-                report.pcg.iterations,
-                report.pcg.relative_residual
             );
         }
     }

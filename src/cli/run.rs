@@ -112,16 +112,21 @@ pub fn main(args: RunArgs, stop: &Arc<AtomicBool>) -> Result<ExitCode> {
             out.display()
         )
     })?;
+    let pressure = match summary.density_error_max {
+        Some(d) => format!("largest |rho / rho0 - 1| {d:.2e}"),
+        None => format!(
+            "PCG {:.1} mean / {} max",
+            summary.ppe_iterations_mean, summary.ppe_iterations_max
+        ),
+    };
     println!(
-        "{}: {} after {} steps, t = {:.6e} s, {:.1} s wall, {:.3e} particle-steps/s, PCG {:.1} mean / {} max, {} wall crossings",
+        "{}: {} after {} steps, t = {:.6e} s, {:.1} s wall, {:.3e} particle-steps/s, {pressure}, {} wall crossings",
         summary.case,
         summary.status,
         summary.steps,
         summary.simulated_time_s,
         summary.wall_time_s,
         summary.particle_steps_per_s,
-        summary.ppe_iterations_mean,
-        summary.ppe_iterations_max,
         summary.wall_crossings
     );
     if let Some(e) = &summary.errors {
