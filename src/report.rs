@@ -8,7 +8,7 @@
 //! rows. A folder that is absent gives a one-line block saying so, never a row.
 
 use crate::output::host::HostSummary;
-use crate::output::write_atomic;
+use crate::output::{sig, write_atomic};
 use crate::scene::case::Preconditioner;
 use crate::scene::{Reference, Scene};
 use crate::sweep::convergence;
@@ -583,23 +583,6 @@ impl Md {
             s += &format!("| {} |\n", r.join(" | "));
         }
         s
-    }
-}
-
-/// `n` significant digits, in positional notation between 1e-3 and 1e6.
-fn sig(x: f64, n: usize) -> String {
-    if !x.is_finite() {
-        return "-".into();
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let e = x.abs().log10().floor() as i32;
-    if (-3..6).contains(&e) {
-        let digits = (n as i32 - 1 - e).max(0) as usize;
-        format!("{x:.digits$}")
-    } else {
-        format!("{x:.*e}", n - 1)
     }
 }
 

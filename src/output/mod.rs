@@ -25,3 +25,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     std::fs::rename(&tmp, path)
 }
+
+/// `n` significant digits, in positional notation between 1e-3 and 1e6.
+pub fn sig(x: f64, n: usize) -> String {
+    if !x.is_finite() {
+        return "-".into();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-3..6).contains(&e) {
+        let digits = (n as i32 - 1 - e).max(0) as usize;
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.*e}", n - 1)
+    }
+}

@@ -8,7 +8,7 @@ pub mod plot;
 
 pub use file::{Metrics, Override, Point, Study};
 
-use crate::output::write_atomic;
+use crate::output::{sig, write_atomic};
 use crate::scene::CaseError;
 use crate::sweep::{BackendFactory, SweepError, SweepOptions, SweepRun, run_or_reuse_as};
 use serde::{Deserialize, Serialize};
@@ -465,23 +465,6 @@ pub fn series(record: &StudyRecord) -> Vec<(String, Vec<&Row>)> {
         }
     }
     groups
-}
-
-/// `n` significant digits, positional between 1e-3 and 1e6.
-fn sig(x: f64, n: usize) -> String {
-    if !x.is_finite() {
-        return "-".into();
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let e = x.abs().log10().floor() as i32;
-    if (-3..6).contains(&e) {
-        let digits = (n as i32 - 1 - e).max(0) as usize;
-        format!("{x:.digits$}")
-    } else {
-        format!("{x:.*e}", n - 1)
-    }
 }
 
 /// The study's rows as a Markdown table.
