@@ -66,7 +66,16 @@ fn the_wake_is_symmetric_about_the_centre_line() {
     // The pressure solve's residual (1e-6) is not mirror-symmetric: measured 3.0e-4 U.
     assert!(worst < 5e-4 * u, "asymmetry {worst} m/s");
     // The run's own measure of it: the mean cross-flow over the near wake.
-    let c = analyse(&solver.particles, &scene, center, 0.04, solver.force, None).unwrap();
+    let c = analyse(
+        &solver.particles,
+        &scene,
+        center,
+        0.04,
+        solver.force,
+        None,
+        None,
+    )
+    .unwrap();
     let cross = c.wake_cross_flow_over_u;
     eprintln!("wake cross-flow {cross:.2e} U");
     assert!(cross.abs() < 2e-4, "{cross}");
@@ -79,7 +88,7 @@ fn the_wake_is_symmetric_about_the_centre_line() {
             pushed.velocity[i].y += 0.01 * mean;
         }
     }
-    let c = analyse(&pushed, &scene, center, 0.04, solver.force, None).unwrap();
+    let c = analyse(&pushed, &scene, center, 0.04, solver.force, None, None).unwrap();
     let cross = c.wake_cross_flow_over_u;
     eprintln!("pushed: wake cross-flow {cross:.2e} U");
     assert!(cross > 2e-3, "{cross}");

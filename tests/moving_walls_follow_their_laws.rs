@@ -11,28 +11,14 @@ use tangent::{Plan, Stage};
 
 /// A 1 x 0.5 box of water-like fluid (rho = 1, nu = 1e-3) with one extra wall.
 fn boxed(wall: &str) -> String {
-    format!(
-        r#"name = "moving"
-[fluid]
-density = 1.0
-viscosity = 1.0e-3
-[domain]
-min = [0.0, 0.0]
-max = [1.0, 0.5]
-[domain.sides]
-bottom = {{ condition = "no-slip" }}
-right = {{ condition = "no-slip" }}
-top = {{ condition = "no-slip" }}
-left = {{ condition = "no-slip" }}
-[resolution]
-particles = 41
-[time]
-end = 1.0
-[scales]
-length = 0.1
-speed = 0.1
-{wall}
-"#
+    common::box_case(
+        "moving",
+        [1.0, 0.5],
+        "density = 1.0\nviscosity = 1.0e-3",
+        None,
+        &format!(
+            "[resolution]\nparticles = 41\n[time]\nend = 1.0\n[scales]\nlength = 0.1\nspeed = 0.1\n{wall}"
+        ),
     )
 }
 

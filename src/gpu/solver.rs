@@ -38,48 +38,34 @@ const MULTIGRID_CHECK_EVERY: u32 = 2;
 /// a step (the CFL limit), so the order stays close to sorted in between.
 pub const REORDER_EVERY: u64 = 8;
 
-/// What the stage clock times, in step order ("pressure-solve" includes the host's residual
-/// checks, and under a free surface its corrections), under ISPH, under ISPH with a free
-/// surface (the lost particles' count timed with the advection) and under WCSPH.
-const STAGES: &[&str] = &[
-    "reorder",
-    "neighbours",
-    "mbt-ghosts",
-    "viscous",
-    "divergence",
-    "ppe-assemble",
-    "pressure-solve",
-    "projection",
-    "shifting",
-    "advection",
-    "time-step",
-];
-const FREE_SURFACE_STAGES: &[&str] = &[
-    "reorder",
-    "neighbours",
-    "mbt-ghosts",
-    "free-surface",
-    "viscous",
-    "divergence",
-    "ppe-assemble",
-    "pressure-solve",
-    "projection",
-    "shifting",
-    "advection",
-    "time-step",
-];
-const WCSPH_STAGES: &[&str] = &[
-    "reorder",
-    "neighbours",
-    "mbt-ghosts",
-    "equation-of-state",
-    "viscous",
-    "pressure-force",
-    "continuity",
-    "shifting",
-    "advection",
-    "time-step",
-];
+/// What the stage clock times, in step order: the dispatches of ISPH or WCSPH between the
+/// neighbour search and the next step's time step, with the free surface's after the
+/// ghosts where the plan has one ("pressure-solve" includes the host's residual checks,
+/// and under a free surface its corrections; the lost particles' count is timed with the
+/// advection).
+fn clock_stages(wcsph: bool, free_surface: bool) -> Vec<&'static str> {
+    let mut stages = vec!["reorder", "neighbours", "mbt-ghosts"];
+    if free_surface {
+        stages.push("free-surface");
+    }
+    stages.extend_from_slice(match wcsph {
+        true => &[
+            "equation-of-state",
+            "viscous",
+            "pressure-force",
+            "continuity",
+        ][..],
+        false => &[
+            "viscous",
+            "divergence",
+            "ppe-assemble",
+            "pressure-solve",
+            "projection",
+        ][..],
+    });
+    stages.extend_from_slice(&["shifting", "advection", "time-step"]);
+    stages
+}
 
 /// The mark before stage `name` of `stages` (the clock's stage k runs from mark k).
 fn slot(stages: &[&str], name: &str) -> usize {
@@ -100,7 +86,7 @@ pub struct GpuSolver {
     /// The WCSPH constants, where the plan has its stages.
     wcsph: Option<WcsphConstants>,
     /// What the stage clock's marks divide the step into.
-    stages: &'static [&'static str],
+    stages: Vec<&'static str>,
     /// The flow drive's state, where the plan has it.
     drive: Option<FlowDrive>,
     /// The fluid's mean velocity after the last step (SI), the drive's input.
@@ -364,18 +350,14 @@ impl GpuSolver {
             false => None,
         };
         let passes = Passes::new(&ctx, &scene, &plan, &state, scales, wcsph)?;
-        let stages = match (wcsph, plan.has_free_surface()) {
-            (Some(_), _) => WCSPH_STAGES,
-            (None, true) => FREE_SURFACE_STAGES,
-            (None, false) => STAGES,
-        };
+        let stages = clock_stages(wcsph.is_some(), plan.has_free_surface());
         let status = buffers::storage(&ctx, "status", &[0u32; 8], wgpu::BufferUsages::empty())?;
         let snapshot = Snapshot::new(&ctx, &state);
         let drive = scene.drive.filter(|_| plan.has(Stage::FlowDrive));
         let fluid_mass = host.fluid_mass();
         let mean_velocity = host.mean_velocity().x;
         let force = scene.body_force;
-        let clock = StageClock::new(&ctx, stages);
+        let clock = StageClock::new(&ctx, stages.clone());
         let max_speed = host.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
         let params = state.step;
         Ok(GpuSolver {
@@ -496,7 +478,7 @@ impl GpuSolver {
             .clock
             .as_ref()
             .filter(|_| step % self.profile_every == 1 % self.profile_every);
-        let stages = self.stages;
+        let stages = &self.stages;
         let mark = |encoder: &mut wgpu::CommandEncoder, stage: &str| {
             if let Some(c) = clock {
                 c.mark(encoder, slot(stages, stage));

@@ -10,7 +10,7 @@ pub const PROFILE_EVERY: u64 = 16;
 
 /// Timestamps at the boundaries of named stages; stage k runs from mark k to mark k + 1.
 pub struct StageClock {
-    names: &'static [&'static str],
+    names: Vec<&'static str>,
     query_set: wgpu::QuerySet,
     resolve: wgpu::Buffer,
     staging: wgpu::Buffer,
@@ -22,7 +22,7 @@ pub struct StageClock {
 
 impl StageClock {
     /// `None` where the device cannot write timestamps inside encoders.
-    pub fn new(ctx: &GpuContext, names: &'static [&'static str]) -> Option<StageClock> {
+    pub fn new(ctx: &GpuContext, names: Vec<&'static str>) -> Option<StageClock> {
         if !ctx.timestamps {
             return None;
         }
@@ -46,12 +46,12 @@ impl StageClock {
             wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         );
         Some(StageClock {
+            totals_ms: vec![0.0; names.len()],
             names,
             query_set,
             resolve,
             staging,
             period_ns: ctx.queue.get_timestamp_period() as f64,
-            totals_ms: vec![0.0; names.len()],
             timed: 0,
         })
     }

@@ -1,9 +1,11 @@
 //! Flow past a cylinder: the wake length at every steady-state check (a cylinder run is
-//! steady only when its wake has settled too), the drag's momentum balance over each
-//! steady-state window, and at the end the analysis of [`crate::validate::cylinder`]
-//! (wake_line.csv, velocity.png, pressure.png and summary.json's cylinder keys).
+//! steady only when its wake has settled too), the drag's momentum balance and the
+//! surface force's mean over each steady-state window, and at the end the analysis of
+//! [`crate::validate::cylinder`] (wake_line.csv, velocity.png, pressure.png and
+//! summary.json's cylinder keys).
 
 use super::{Probe, ProbeError, Probing};
+use crate::cpu::forces::{self, BodyWalls};
 use crate::cpu::{StepError, StepReport};
 use crate::output::summary::Summary;
 use crate::output::{csv, plot};
@@ -17,6 +19,9 @@ use std::path::Path;
 pub struct Cylinder {
     center: DVec2,
     diameter: f64,
+    /// The cylinder's wall particles (none where the scene has no `[[walls]]` circle at
+    /// the reference's centre).
+    walls: Option<(usize, BodyWalls)>,
     state: CylinderState,
 }
 
@@ -33,15 +38,32 @@ pub struct CylinderState {
     /// written before it: such a run's first window starts where it resumes).
     #[serde(default)]
     pub drag_window: DragWindow,
+    /// The surface force over the same window (absent from checkpoints written before
+    /// it, as the drag window).
+    #[serde(default)]
+    pub surface_window: SurfaceWindow,
 }
 
 impl Cylinder {
-    pub fn new(center: DVec2, diameter: f64) -> Cylinder {
+    pub fn new(scene: &Scene, center: DVec2, diameter: f64) -> Cylinder {
+        let walls = cylinder::body(scene, center).map(|w| (w, BodyWalls::of(scene, &[w])));
         Cylinder {
             center,
             diameter,
+            walls,
             state: CylinderState::default(),
         }
+    }
+
+    /// The x-force of the fluid on the cylinder now, (pressure, viscous), N/m.
+    fn surface_force(&self, run: &mut Probing) -> Result<Option<[f64; 2]>, ProbeError> {
+        let Some((w, walls)) = &self.walls else {
+            return Ok(None);
+        };
+        let (scene, time) = (run.scene, run.backend.time());
+        let references = forces::reference_points(scene, &[*w], time);
+        let f = forces::body_forces(run.backend.particles()?, scene, walls, &references, time)?[0];
+        Ok(Some([f.pressure.x, f.viscous.x]))
     }
 }
 
@@ -62,6 +84,15 @@ impl Probe for Cylinder {
         if let Some(f) = run.backend.forcing() {
             self.state.drag_window.add(f, step.dt);
         }
+        if run.scene.time.steady_tolerance.is_some()
+            && run.backend.time() >= self.state.surface_window.next
+            && let Some(f) = self.surface_force(run)?
+        {
+            let spacing = run.scene.time.steady_window / SURFACE_SAMPLES as f64;
+            self.state
+                .surface_window
+                .add(f, run.backend.time() + spacing);
+        }
         Ok(())
     }
 
@@ -72,6 +103,7 @@ impl Probe for Cylinder {
         if has_forcing {
             self.state.drag_window.close(t, p.momentum().x);
         }
+        self.state.surface_window.close(t);
         // The kinetic energy settles while a wake still meanders.
         let (_, wake) = cylinder::centre_line(p, run.scene, self.center, self.diameter);
         let steady = match self.state.last_wake_length {
@@ -105,6 +137,7 @@ impl Probe for Cylinder {
             self.diameter,
             force,
             self.state.drag_window.last,
+            self.state.surface_window.last,
         )?;
         write_outputs(run.out, run.scene, p, &c)?;
         summary.re_d = Some(c.re_d);
@@ -137,6 +170,45 @@ pub struct DragWindow {
     pub impulse: f64,
     /// The last complete window: (start, end, s; mean drag, N/m).
     pub last: Option<(f64, f64, f64)>,
+}
+
+/// How many times the surface force is sampled over a steady-state window: the
+/// single-step surface force swings by tens of per cent in a steady flow (its pressure
+/// part most), and a hundred samples spread over the window average that out at a
+/// fraction of a step's cost each (every step would double a GPU run's transfers).
+pub const SURFACE_SAMPLES: u32 = 100;
+
+/// The fluid's x-force on the cylinder (pressure and viscous parts) sampled
+/// [`SURFACE_SAMPLES`] times, evenly in time, over each steady-state window: the surface
+/// force to set beside the momentum balance's mean over the same window.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct SurfaceWindow {
+    /// When the next sample is due, s.
+    pub next: f64,
+    /// The samples' sums, N/m, and their count.
+    pub sum: [f64; 2],
+    pub samples: u32,
+    /// The last complete window's mean (pressure, viscous), N/m.
+    pub last: Option<[f64; 2]>,
+}
+
+impl SurfaceWindow {
+    fn add(&mut self, f: [f64; 2], next: f64) {
+        self.sum[0] += f[0];
+        self.sum[1] += f[1];
+        self.samples += 1;
+        self.next = next;
+    }
+
+    /// Closes the window at time `t` and opens the next, whose first sample is due at once.
+    fn close(&mut self, t: f64) {
+        let n = self.samples as f64;
+        *self = SurfaceWindow {
+            next: t,
+            last: (self.samples > 0).then(|| [self.sum[0] / n, self.sum[1] / n]),
+            ..SurfaceWindow::default()
+        };
+    }
 }
 
 impl DragWindow {
@@ -196,7 +268,24 @@ fn write_outputs(
 
 #[cfg(test)]
 mod tests {
-    use super::DragWindow;
+    use super::{DragWindow, SurfaceWindow};
+
+    #[test]
+    fn the_surface_window_means_its_samples_and_starts_afresh() {
+        let mut w = SurfaceWindow::default();
+        w.close(0.0);
+        assert_eq!(w.last, None);
+        for k in 0..4 {
+            w.add([k as f64, 1.0], 0.5 * (k + 1) as f64);
+        }
+        assert_eq!(w.next, 2.0);
+        w.close(2.0);
+        assert_eq!(w.last, Some([1.5, 1.0]));
+        assert_eq!((w.samples, w.sum, w.next), (0, [0.0; 2], 2.0));
+        // A window with no sample has no mean (the last state's force stands in).
+        w.close(3.0);
+        assert_eq!(w.last, None);
+    }
 
     #[test]
     fn the_drag_window_closes_the_momentum_balance_under_a_swinging_forcing() {

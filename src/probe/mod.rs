@@ -14,7 +14,8 @@
 //!   (history.csv); every scene.
 //! - [`ghia::Ghia`]: the cavity's centre lines against Ghia, Ghia & Shin (1982).
 //! - [`cylinder::Cylinder`]: the wake length, which a steady state also waits for, and
-//!   the drag's momentum balance over each steady-state window.
+//!   the drag's momentum balance and the surface force's mean over each steady-state
+//!   window.
 //! - [`exact::Exact`]: samples against an exact solution at the case's sample times.
 //! - [`dam_break::DamBreak`]: the dam break's front and residual height against Martin &
 //!   Moyce (1952), and its snapshots.
@@ -128,7 +129,7 @@ pub fn for_scene(scene: &Scene) -> Vec<Box<dyn Probe>> {
     match scene.reference {
         Some(Reference::Ghia1982 { reynolds }) => probes.push(Box::new(ghia::Ghia { reynolds })),
         Some(Reference::Cylinder { center, diameter }) => {
-            probes.push(Box::new(cylinder::Cylinder::new(center, diameter)))
+            probes.push(Box::new(cylinder::Cylinder::new(scene, center, diameter)))
         }
         Some(Reference::Exact(solution)) => probes.push(Box::new(exact::Exact::new(solution))),
         Some(Reference::DamBreak { width, height }) => {

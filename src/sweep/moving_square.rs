@@ -32,26 +32,41 @@ pub fn reference(re: u32) -> Option<Vec<[f64; 3]>> {
     )
 }
 
-/// The means of (t, a, b) samples over the bins [k BIN, (k + 1) BIN) up to `end`; a bin
-/// with no sample is NaN.
+/// The means of (t, a, b) samples over the bins [k BIN, (k + 1) BIN) up to `end`: the
+/// integral of the record, linear between samples, over the part of the bin it covers,
+/// over that part's length; a bin the record does not reach is NaN. A count of samples
+/// per bin would weigh a record by where its samples fall: the reference's come 0.03 s
+/// apart, a run's on its output steps, and on the start's steep rise a bin's samples
+/// centred 0.015 s apart differ by a fifth.
 pub fn bins(samples: &[[f64; 3]], end: f64) -> Vec<[f64; 2]> {
     let count = (end / BIN).round() as usize;
     let mut sum = vec![[0.0; 2]; count];
-    let mut n = vec![0usize; count];
-    for s in samples {
-        let k = (s[0] / BIN).floor();
-        if k >= 0.0 && (k as usize) < count {
-            let k = k as usize;
-            sum[k][0] += s[1];
-            sum[k][1] += s[2];
-            n[k] += 1;
+    let mut covered = vec![0.0; count];
+    for w in samples.windows(2) {
+        let (s0, s1) = (w[0], w[1]);
+        if s1[0] <= s0[0] {
+            continue;
+        }
+        let at = |t: f64, c: usize| s0[c] + (s1[c] - s0[c]) * (t - s0[0]) / (s1[0] - s0[0]);
+        let first = (s0[0] / BIN).floor().max(0.0) as usize;
+        for (k, (sum, covered)) in sum.iter_mut().zip(&mut covered).enumerate().skip(first) {
+            let (lo, hi) = (s0[0].max(k as f64 * BIN), s1[0].min((k + 1) as f64 * BIN));
+            if lo >= s1[0] {
+                break;
+            }
+            if hi > lo {
+                let mid = 0.5 * (lo + hi);
+                sum[0] += at(mid, 1) * (hi - lo);
+                sum[1] += at(mid, 2) * (hi - lo);
+                *covered += hi - lo;
+            }
         }
     }
     sum.iter()
-        .zip(&n)
-        .map(|(s, &n)| match n {
-            0 => [f64::NAN; 2],
-            n => [s[0] / n as f64, s[1] / n as f64],
+        .zip(&covered)
+        .map(|(s, &c)| match c > 0.0 {
+            true => [s[0] / c, s[1] / c],
+            false => [f64::NAN; 2],
         })
         .collect()
 }
@@ -280,5 +295,28 @@ mod tests {
             assert!(b[50][0] + b[50][1] > 0.5 && b[50][0] + b[50][1] < 3.0);
         }
         assert!(reference(70).is_none());
+    }
+
+    #[test]
+    fn bins_do_not_depend_on_where_the_samples_fall() {
+        // A line sampled 0.03 s apart and 0.02 s apart has the same bin means: the
+        // line's value at each bin's middle.
+        let line = |dt: f64| -> Vec<[f64; 3]> {
+            (0..=(1.0 / dt).round() as usize)
+                .map(|k| {
+                    let t = k as f64 * dt;
+                    [t, 3.0 * t, 1.0 - t]
+                })
+                .collect()
+        };
+        for dt in [0.03, 0.02] {
+            let b = bins(&line(dt), 1.2);
+            for (k, b) in b.iter().enumerate().take(9) {
+                let mid = (k as f64 + 0.5) * BIN;
+                assert!((b[0] - 3.0 * mid).abs() < 1e-12, "{dt}: bin {k} {b:?}");
+                assert!((b[1] - (1.0 - mid)).abs() < 1e-12, "{dt}: bin {k} {b:?}");
+            }
+            assert!(b[11][0].is_nan(), "past the record: {:?}", b[11]);
+        }
     }
 }

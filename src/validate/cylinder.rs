@@ -37,11 +37,15 @@ pub struct CylinderResult {
     pub drag_coefficient_last_step: f64,
     /// The fringe region's share of the last step's.
     pub drag_coefficient_fringe: f64,
-    /// The same from the pressure and viscous forces over the cylinder's particles and
-    /// ghosts, and those two parts.
+    /// The same from the fluid's pressure and viscous forces on the cylinder's wall
+    /// particles and ghosts ([`crate::cpu::forces`]), and those two parts: their mean over
+    /// the window's samples ([`crate::probe::cylinder::SurfaceWindow`]) where the run
+    /// closed a window, else the last state's.
     pub drag_coefficient_surface: f64,
     pub drag_coefficient_pressure: f64,
     pub drag_coefficient_viscous: f64,
+    /// The surface force of the last state alone.
+    pub drag_coefficient_surface_last_step: f64,
     /// The fluid's mean cross-flow v_y over the near wake (up to 5 D behind the rear and
     /// 1 D either side of the centre line), over U: zero while the flow keeps its mirror
     /// symmetry about the centre line (v_y is odd in y), away from zero in a wake turned
@@ -53,7 +57,8 @@ pub struct CylinderResult {
 }
 
 /// Analyses a state of a cylinder scene under body force `force`, with the mean drag over
-/// a window (start, end, s; N/m) where the run has one; fails only where the state's
+/// a window (start, end, s; N/m) and the surface force's mean x-force over it
+/// (pressure, viscous; N/m) where the run has them; fails only where the state's
 /// neighbour lists overflow.
 pub fn analyse(
     p: &Particles,
@@ -62,6 +67,7 @@ pub fn analyse(
     diameter: f64,
     force: DVec2,
     window: Option<(f64, f64, f64)>,
+    surface_window: Option<[f64; 2]>,
 ) -> Result<CylinderResult, StepError> {
     let rho = scene.density;
     let u = p.mean_velocity().x;
@@ -76,16 +82,13 @@ pub fn analyse(
     let cross_flow = wake_cross_flow(p, scene, center, diameter) / u;
 
     // The force on the cylinder's wall particles and their ghosts (probe::forces).
-    let bodies: Vec<usize> = forces::bodies(scene)
-        .into_iter()
-        .filter(|&w| scene.walls[w].circle().is_some_and(|(c, _)| c == center))
-        .take(1)
-        .collect();
+    let bodies: Vec<usize> = body(scene, center).into_iter().collect();
     let walls = forces::BodyWalls::of(scene, &bodies);
     let references = forces::reference_points(scene, &bodies, 0.0);
     let on_body = forces::body_forces(p, scene, &walls, &references, 0.0)?;
     let surface = on_body.first().copied().unwrap_or_default();
-    let (pressure_force, viscous_force) = (surface.pressure, surface.viscous);
+    let [pressure_force, viscous_force] =
+        surface_window.unwrap_or([surface.pressure.x, surface.viscous.x]);
     let fluid_mass = p.fluid_mass();
     let fringe_force = scene.fringe.map_or(0.0, |f| stages::fringe_force(p, f));
     let last_step = (force.x * fluid_mass + fringe_force) / q;
@@ -99,12 +102,21 @@ pub fn analyse(
         drag_window_s: window.map(|(t0, t1, _)| [t0, t1]),
         drag_coefficient_last_step: last_step,
         drag_coefficient_fringe: fringe_force / q,
-        drag_coefficient_surface: (pressure_force.x + viscous_force.x) / q,
-        drag_coefficient_pressure: pressure_force.x / q,
-        drag_coefficient_viscous: viscous_force.x / q,
+        drag_coefficient_surface: (pressure_force + viscous_force) / q,
+        drag_coefficient_pressure: pressure_force / q,
+        drag_coefficient_viscous: viscous_force / q,
+        drag_coefficient_surface_last_step: surface.total().x / q,
         wake_cross_flow_over_u: cross_flow,
         wake_line,
     })
+}
+
+/// The cylinder as a body: the `[[walls]]` circle centred at `center`, where the scene
+/// has one.
+pub fn body(scene: &Scene, center: DVec2) -> Option<usize> {
+    forces::bodies(scene)
+        .into_iter()
+        .find(|&w| scene.walls[w].circle().is_some_and(|(c, _)| c == center))
 }
 
 /// The fluid's volume-weighted mean v_y over the near wake (see

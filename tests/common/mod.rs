@@ -27,63 +27,59 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// Water at rest under gravity filling `[0, water]` of a no-slip box `[0, size]`
-/// (metres, spacing 0.025 m), a free surface above it, with `overrides`.
-pub fn water_in_a_box(water: [f64; 2], size: [f64; 2], speed: f64, overrides: &[&str]) -> Scene {
-    let text = format!(
-        r#"
-name = "water-in-a-box"
+/// The text of a case in the box [0, size] with no-slip sides: `fluid` holds the
+/// `[fluid]` keys, `lid` (where given) moves the top side along itself, and `rest` follows
+/// as written (resolution, time, scales, walls, fluid regions).
+pub fn box_case(name: &str, size: [f64; 2], fluid: &str, lid: Option<f64>, rest: &str) -> String {
+    let top = match lid {
+        Some(u) => format!("{{ condition = \"no-slip\", velocity = [{u:e}, 0.0] }}"),
+        None => "{ condition = \"no-slip\" }".to_string(),
+    };
+    format!(
+        r#"name = "{name}"
 [fluid]
-density = 1000.0
-viscosity = 1.0e-3
-body_force = [0.0, -9.81]
-[[fluid_regions]]
-shape = "rectangle"
-min = [0.0, 0.0]
-max = [{}, {}]
+{fluid}
 [domain]
 min = [0.0, 0.0]
 max = [{}, {}]
 [domain.sides]
 bottom = {{ condition = "no-slip" }}
 right = {{ condition = "no-slip" }}
-top = {{ condition = "no-slip" }}
+top = {top}
 left = {{ condition = "no-slip" }}
-[resolution]
-spacing = 0.025
-[time]
-end = 1.0
-[scales]
-speed = {speed}
+{rest}
 "#,
-        water[0], water[1], size[0], size[1]
+        size[0], size[1]
+    )
+}
+
+/// Water at rest under gravity filling `[0, water]` of a no-slip box `[0, size]`
+/// (metres, spacing 0.025 m), a free surface above it, with `overrides`.
+pub fn water_in_a_box(water: [f64; 2], size: [f64; 2], speed: f64, overrides: &[&str]) -> Scene {
+    let text = box_case(
+        "water-in-a-box",
+        size,
+        "density = 1000.0\nviscosity = 1.0e-3\nbody_force = [0.0, -9.81]",
+        None,
+        &format!(
+            "[[fluid_regions]]\nshape = \"rectangle\"\nmin = [0.0, 0.0]\nmax = [{}, {}]\n\
+             [resolution]\nspacing = 0.025\n[time]\nend = 1.0\n[scales]\nspeed = {speed}",
+            water[0], water[1]
+        ),
     );
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Scene::from_source("water-in-a-box.toml", &text, &o).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// A box with no-slip sides and an optional extra `[[walls]]` block.
+/// A square box of water-like fluid with no-slip sides, the lid moving at 1 mm/s, and an
+/// optional extra block (walls, scales).
 pub fn boxed(size: f64, particles: u32, extra: &str) -> String {
-    format!(
-        r#"
-name = "box"
-[fluid]
-density = 1000.0
-viscosity = 1.0e-3
-[domain]
-min = [0.0, 0.0]
-max = [{size}, {size}]
-[domain.sides]
-bottom = {{ condition = "no-slip" }}
-right = {{ condition = "no-slip" }}
-top = {{ condition = "no-slip", velocity = [1.0e-3, 0.0] }}
-left = {{ condition = "no-slip" }}
-[resolution]
-particles = {particles}
-[time]
-end = 1.0
-{extra}
-"#
+    box_case(
+        "box",
+        [size, size],
+        "density = 1000.0\nviscosity = 1.0e-3",
+        Some(1.0e-3),
+        &format!("[resolution]\nparticles = {particles}\n[time]\nend = 1.0\n{extra}"),
     )
 }
 

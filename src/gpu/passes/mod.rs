@@ -197,7 +197,8 @@ pub(crate) fn dispatch_workgroups(
 }
 
 /// Records one compute pass that binds `bind` and runs each (pipeline, workgroups) in turn,
-/// each count spread over x and y past `per_dimension` ([`workgroups_per_dimension`]).
+/// each count spread over x and y past `per_dimension` ([`workgroups_per_dimension`]);
+/// nothing where `steps` is empty (a pass with no dispatch still costs the driver one).
 pub(crate) fn dispatch(
     encoder: &mut wgpu::CommandEncoder,
     label: &str,
@@ -205,6 +206,9 @@ pub(crate) fn dispatch(
     per_dimension: u32,
     steps: &[(&wgpu::ComputePipeline, u32)],
 ) {
+    if steps.is_empty() {
+        return;
+    }
     let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
         label: Some(label),
         timestamp_writes: None,
