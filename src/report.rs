@@ -64,7 +64,7 @@ const STUDIES: &str = "studies.md";
 const README: &str = "../README.md";
 
 /// Every table, in the order the documents hold them.
-pub const TABLES: [Table; 22] = [
+pub const TABLES: [Table; 23] = [
     Table {
         marker: "headline",
         doc: README,
@@ -154,6 +154,12 @@ pub const TABLES: [Table; 22] = [
         doc: VALIDATION,
         folder: "dam-break-gpu",
         render: dam_break,
+    },
+    Table {
+        marker: "moving-square",
+        doc: VALIDATION,
+        folder: "moving-square",
+        render: moving_square,
     },
     Table {
         marker: "bench",
@@ -1638,6 +1644,116 @@ fn dam_break(src: &Source) -> Result<String> {
         md.prepend("host", c);
     }
     Ok(head(&[command], "", &hw) + "\n" + &md.render())
+}
+
+/// SPHERIC Test 6: every `tangent validate moving-square` folder under the table's folder
+/// (named by its Reynolds numbers and resolution), a row per Reynolds number, with the
+/// command that made the folder (and, for a run stopped at its checkpoint, the one that
+/// went on from it).
+fn moving_square(src: &Source) -> Result<String> {
+    const COLUMNS: [&str; 14] = [
+        "Re",
+        "D / dx",
+        "particles",
+        "backend",
+        "mean \\|C_D - C_D,ref\\| / C_D,ref, 2-8 s",
+        "C_D,p peak",
+        "reference",
+        "mean C_D,p, 2-8 s",
+        "reference",
+        "mean C_D,v, 2-8 s",
+        "reference",
+        "steps",
+        "wall crossings",
+        "wall (s)",
+    ];
+    let mut folders: Vec<(String, PathBuf)> = std::fs::read_dir(&src.dir)
+        .with_context(|| format!("{}: cannot list it", src.dir.display()))?
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().join("moving_square.csv").is_file())
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), e.path()))
+        .collect();
+    folders.sort();
+    if folders.is_empty() {
+        return Ok(format!(
+            "Not measured: {} holds no `tangent validate moving-square` folder.\n",
+            src.shown
+        ));
+    }
+    let mut md = Md::new(&COLUMNS);
+    let (mut commands, mut hosts) = (Vec::new(), Vec::new());
+    for (name, dir) in &folders {
+        let rows = read_csv(&dir.join("moving_square.csv"))?;
+        let (mut reynolds, mut flags, mut resumed) = (Vec::new(), None, false);
+        for row in &rows {
+            let path = dir.join("moving_square.csv");
+            let re = num(row, &path, "reynolds")? as u32;
+            let run = dir.join(format!("re{re}"));
+            let summary_path = run.join("summary.json");
+            let summary = read_json(&summary_path)?;
+            let case = src.cases.join(format!("moving-square-re{re}.toml"));
+            let resolution = resolution_flag(&case, &[], &summary, &summary_path)?;
+            let gpu = summary["backend"]
+                .as_str()
+                .is_some_and(|b| b.starts_with("gpu"));
+            let these = format!(
+                "{}{}",
+                resolution
+                    .map(|r| format!(" {}", r.set()))
+                    .unwrap_or_default(),
+                if gpu { " --backend gpu" } else { "" }
+            );
+            if flags.as_ref().is_some_and(|f| *f != these) {
+                bail!(
+                    "{}: its runs differ in resolution or backend",
+                    dir.display()
+                );
+            }
+            flags = Some(these);
+            resumed |= summary["resumed"].as_bool() == Some(true);
+            reynolds.push(re);
+            let scene = Scene::load(&case, &[])?;
+            let spacing = num(&summary, &summary_path, "spacing_m")?;
+            let cell = |key: &str, digits: usize| -> Result<String> {
+                Ok(fixed(Some(num(row, &path, key)?), digits))
+            };
+            md.rows.push(vec![
+                re.to_string(),
+                format!("{:.0}", scene.length_scale / spacing),
+                format!("{:.0}", num(&summary, &summary_path, "particles")?),
+                backend_of(&summary),
+                cell("drag_error_2_to_8", 3)?,
+                cell("pressure_peak", 3)?,
+                cell("pressure_peak_reference", 3)?,
+                cell("pressure_mean_2_to_8", 3)?,
+                cell("pressure_mean_2_to_8_reference", 3)?,
+                cell("viscous_mean_2_to_8", 3)?,
+                cell("viscous_mean_2_to_8_reference", 3)?,
+                format!("{:.0}", num(&summary, &summary_path, "steps")?),
+                format!("{:.0}", num(&summary, &summary_path, "wall_crossings")?),
+                fixed(Some(num(&summary, &summary_path, "wall_time_s")?), 0),
+            ]);
+            hosts.push(host_of(Some(&summary), &run, &src.dir)?);
+        }
+        let command = format!(
+            "tangent validate moving-square --reynolds {}{} --out {}/{name}",
+            list(&reynolds),
+            flags.unwrap_or_default(),
+            src.shown
+        );
+        let again = resumed.then(|| format!("{command} --reuse"));
+        commands.push(command);
+        commands.extend(again);
+    }
+    let (hw, column) = hardware(&hosts);
+    if let Some(c) = column {
+        md.prepend("host", c);
+    }
+    let notes = "Where a command is followed by itself with `--reuse`, its run stopped at its \
+                 checkpoint (a `--max-wall-time` limit or a stop request) and the second went \
+                 on from it: a resumed run is the uninterrupted one \
+                 (`resumed_runs_match_uninterrupted_runs`).\n";
+    Ok(head(&commands, notes, &hw) + "\n" + &md.render())
 }
 
 /// The blockage check: the same cylinder in the seed's channel (`narrow`) and in one twice

@@ -83,6 +83,12 @@ pub struct MovingSquareRow {
     /// reference's (the start's peak, near t = 0.5 s).
     pub pressure_peak: f64,
     pub pressure_peak_reference: f64,
+    /// The means of the parts over the bins of 2 <= t <= 8 s: the run's pressure and
+    /// viscous parts, then the reference's.
+    pub pressure_mean_2_to_8: f64,
+    pub viscous_mean_2_to_8: f64,
+    pub pressure_mean_2_to_8_reference: f64,
+    pub viscous_mean_2_to_8_reference: f64,
     pub steps: u64,
     pub wall_crossings: u64,
     pub wall_time_s: f64,
@@ -192,13 +198,11 @@ pub fn sweep(
             .iter()
             .filter(|r| r[0] >= 2.0 - 1e-9 && r[4].is_finite() && r[7].is_finite())
             .collect();
-        let drag_error_2_to_8 = if late.is_empty() {
-            f64::NAN
-        } else {
-            let n = late.len() as f64;
-            let error = late.iter().map(|r| (r[4] - r[7]).abs()).sum::<f64>() / n;
-            error / (late.iter().map(|r| r[7]).sum::<f64>() / n)
+        let late_mean = |f: &dyn Fn(&[f64]) -> f64| match late.len() {
+            0 => f64::NAN,
+            n => late.iter().map(|r| f(r)).sum::<f64>() / n as f64,
         };
+        let drag_error_2_to_8 = late_mean(&|r| (r[4] - r[7]).abs()) / late_mean(&|r| r[7]);
         let peak = |c: usize| {
             table
                 .iter()
@@ -218,6 +222,10 @@ pub fn sweep(
             drag_error_2_to_8,
             pressure_peak: peak(2),
             pressure_peak_reference: peak(5),
+            pressure_mean_2_to_8: late_mean(&|r| r[2]),
+            viscous_mean_2_to_8: late_mean(&|r| r[3]),
+            pressure_mean_2_to_8_reference: late_mean(&|r| r[5]),
+            viscous_mean_2_to_8_reference: late_mean(&|r| r[6]),
             steps: num("/steps") as u64,
             wall_crossings: num("/wall_crossings") as u64,
             wall_time_s: num("/wall_time_s"),
@@ -236,6 +244,10 @@ pub fn sweep(
                 r.drag_error_2_to_8,
                 r.pressure_peak,
                 r.pressure_peak_reference,
+                r.pressure_mean_2_to_8,
+                r.viscous_mean_2_to_8,
+                r.pressure_mean_2_to_8_reference,
+                r.viscous_mean_2_to_8_reference,
                 r.steps as f64,
                 r.wall_crossings as f64,
                 r.wall_time_s,
@@ -244,12 +256,16 @@ pub fn sweep(
         .collect();
     csv::write_table(
         &out.join("moving_square.csv"),
-        "SPHERIC Test 6: per Reynolds number, the mean |C_D - C_D,ref| over the 0.1 s bins of 2 <= t <= 8 s over the reference's mean there, and the pressure part's largest bin before t = 1 s, the run's and the reference's",
+        "SPHERIC Test 6: per Reynolds number, the mean |C_D - C_D,ref| over the 0.1 s bins of 2 <= t <= 8 s over the reference's mean there, the pressure part's largest bin before t = 1 s, the run's and the reference's, and the means of the pressure and viscous parts over the bins of 2 <= t <= 8 s, the run's and the reference's",
         &[
             "reynolds",
             "drag_error_2_to_8",
             "pressure_peak",
             "pressure_peak_reference",
+            "pressure_mean_2_to_8",
+            "viscous_mean_2_to_8",
+            "pressure_mean_2_to_8_reference",
+            "viscous_mean_2_to_8_reference",
             "steps",
             "wall_crossings",
             "wall_time_s",
