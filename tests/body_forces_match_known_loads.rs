@@ -1,5 +1,6 @@
 //! The fluid's force on a body, from its wall particles and their ghosts, meets loads
-//! known in closed form: a cylinder held in still fluid under gravity feels its buoyancy.
+//! known in closed form: a cylinder held in still fluid under gravity feels its buoyancy,
+//! and a cylinder turning inside a still ring feels circular Couette flow's torque.
 
 mod common;
 
@@ -68,5 +69,92 @@ speed = 0.1
         f.viscous.length() < 0.03 * buoyancy,
         "fluid at rest: {}",
         f.viscous
+    );
+}
+
+#[test]
+fn a_turning_cylinder_feels_the_couette_torque() {
+    // Circular Couette flow: a cylinder of radius R1 turning at omega inside a still ring
+    // of radius R2 (a 48-sided container, inscribed radius R2 cos(pi / 48)), nu = 0.01,
+    // 8 spacings across the gap, to 1.5 s (the slowest mode has decayed by e^-15). The
+    // torque per unit depth is 4 pi mu omega R1^2 R2^2 / (R2^2 - R1^2) on each, against
+    // the turning; the Laplacian form's flux alone gives (R1^2 + R2^2) / (2 R2^2) of it
+    // on the turning one. The domain's sides touch the ring, so that its wall particles
+    // and the ring's are one pressure system (README's limits).
+    let (omega, r1, mu) = (1.0, 0.1, 1.0e-2);
+    let r2 = 0.2 * (std::f64::consts::PI / 48.0).cos();
+    let ring: Vec<String> = (0..48)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 48.0;
+            format!("[{}, {}]", 0.25 + 0.2 * a.cos(), 0.25 + 0.2 * a.sin())
+        })
+        .collect();
+    let text = format!(
+        r#"name = "circular-couette"
+[fluid]
+density = 1.0
+viscosity = {mu}
+[domain]
+min = [0.05, 0.05]
+max = [0.45, 0.45]
+[domain.sides]
+bottom = {{ condition = "no-slip" }}
+right = {{ condition = "no-slip" }}
+top = {{ condition = "no-slip" }}
+left = {{ condition = "no-slip" }}
+[[walls]]
+shape = "polygon"
+solid = false
+condition = "no-slip"
+points = [{}]
+[[walls]]
+shape = "circle"
+condition = "no-slip"
+center = [0.25, 0.25]
+radius = {r1}
+motion.angular_velocity = {omega}
+motion.center = [0.25, 0.25]
+[resolution]
+spacing = 0.0125
+[time]
+end = 1.5
+[scales]
+length = 0.2
+speed = 0.1
+"#,
+        ring.join(", ")
+    );
+    let scene = common::scene(&text);
+    let mut solver = CpuSolver::new(scene.clone());
+    while solver.time < scene.time.end - 1e-9 {
+        solver.step().unwrap();
+    }
+    let bodies = bodies(&scene);
+    let walls = BodyWalls::of(&scene, &bodies);
+    let references = reference_points(&scene, &bodies, solver.time);
+    let f = body_forces(&solver.particles, &scene, &walls, &references, solver.time).unwrap();
+    let exact = 4.0 * std::f64::consts::PI * mu * omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
+    let (ring, cylinder) = (f[0].torque, f[1].torque);
+    eprintln!(
+        "circular Couette: torque on the cylinder {:+.4e}, on the ring {:+.4e}, exact {exact:.4e} ({:+.1} %, {:+.1} %)",
+        cylinder,
+        ring,
+        100.0 * (-cylinder / exact - 1.0),
+        100.0 * (ring / exact - 1.0)
+    );
+    assert!(
+        (-cylinder - exact).abs() < 0.08 * exact,
+        "cylinder {cylinder} against {exact}"
+    );
+    assert!(
+        (ring - exact).abs() < 0.2 * exact,
+        "ring {ring} against {exact}"
+    );
+    // The turning adds no force round a closed body: the viscous part's net force is
+    // the flow's (zero by symmetry) to within the discretisation.
+    assert!(
+        f[1].viscous.length() < 0.02 * exact / r1,
+        "viscous force on the cylinder {}",
+        f[1].viscous
     );
 }

@@ -9,7 +9,12 @@
 //! - Viscous: the reaction to the viscous term's pairs m_i nu V_j (v_i - v_j) w(r_ij) of
 //!   the Laplacian (Eq. 8) between the fluid and the body's wall particles and ghosts,
 //!   with the velocity the wall condition shows the fluid: the pairs among the fluid
-//!   cancel, so these are the whole of the body's viscous force on the fluid.
+//!   cancel, so these are the whole of the body's viscous force on the fluid. They are
+//!   the flux of the Laplacian form mu (n . grad) v, which on a wall that turns at omega
+//!   falls short of the traction mu (grad v + grad v^T) n by the rigid rotation's part,
+//!   mu d(v . n)/ds = -mu omega along the tangent z x n (a uniform rotation is no shear):
+//!   each wall particle of a turning body adds -mu omega l_b (z x n_b), which sums to no
+//!   force round a closed body and to the torque -2 mu omega A (A its area).
 
 use crate::cpu::stages::Neighbourhood;
 use crate::cpu::{CpuSolver, StepError};
@@ -46,6 +51,8 @@ pub fn bodies(scene: &Scene) -> Vec<usize> {
 /// The bodies' wall particles (index `i - n_fluid`).
 #[derive(Clone, Debug, Default)]
 pub struct BodyWalls {
+    /// The bodies, as indices into `scene.walls`.
+    pub bodies: Vec<usize>,
     /// The body each wall particle belongs to (an index into the bodies), none for the
     /// walls that are not bodies (the domain's sides).
     pub owner: Vec<Option<usize>>,
@@ -58,6 +65,7 @@ impl BodyWalls {
     pub fn of(scene: &Scene, bodies: &[usize]) -> BodyWalls {
         let walls = wall_particles(&scene.walls, scene.dx, &scene.domain);
         BodyWalls {
+            bodies: bodies.to_vec(),
             owner: walls
                 .body
                 .iter()
@@ -90,6 +98,17 @@ pub fn body_forces(
     time: f64,
 ) -> Result<Vec<BodyForce>, StepError> {
     let nu = scene.nu();
+    let turning: Vec<f64> = walls
+        .bodies
+        .iter()
+        .map(|&w| {
+            scene
+                .motions
+                .iter()
+                .find(|m| m.wall == w)
+                .map_or(0.0, |m| m.state(time).angular_velocity)
+        })
+        .collect();
     let solver = CpuSolver::from_state(scene.clone(), p.clone(), time);
     let (nl, gl) = solver.neighbourhood()?;
     let nb = Neighbourhood::of(&solver, &nl, &gl);
@@ -100,9 +119,15 @@ pub fn body_forces(
     for k in 0..p.n_wall() {
         let w = p.n_fluid + k;
         if let Some(b) = walls.owner[k] {
-            let f = -p.pressure[w] * walls.length[k] * p.wall_normal[k];
+            let n = p.wall_normal[k];
+            let f = -p.pressure[w] * walls.length[k] * n;
             out[b].pressure += f;
             out[b].torque += lever(w, b).perp_dot(f);
+            if turning[b] != 0.0 {
+                let f = -scene.viscosity * turning[b] * walls.length[k] * n.perp();
+                out[b].viscous += f;
+                out[b].torque += lever(w, b).perp_dot(f);
+            }
         }
     }
     for i in 0..p.n_fluid {
