@@ -86,23 +86,16 @@ fn a_turning_cylinder_feels_the_couette_torque() {
     let ring: Vec<String> = (0..48)
         .map(|k| {
             let a = std::f64::consts::TAU * k as f64 / 48.0;
-            format!("[{}, {}]", 0.25 + 0.2 * a.cos(), 0.25 + 0.2 * a.sin())
+            format!("[{}, {}]", 0.2 + 0.2 * a.cos(), 0.2 + 0.2 * a.sin())
         })
         .collect();
-    let text = format!(
-        r#"name = "circular-couette"
-[fluid]
-density = 1.0
-viscosity = {mu}
-[domain]
-min = [0.05, 0.05]
-max = [0.45, 0.45]
-[domain.sides]
-bottom = {{ condition = "no-slip" }}
-right = {{ condition = "no-slip" }}
-top = {{ condition = "no-slip" }}
-left = {{ condition = "no-slip" }}
-[[walls]]
+    let text = common::box_case(
+        "circular-couette",
+        [0.4, 0.4],
+        &format!("density = 1.0\nviscosity = {mu}"),
+        None,
+        &format!(
+            r#"[[walls]]
 shape = "polygon"
 solid = false
 condition = "no-slip"
@@ -110,19 +103,19 @@ points = [{}]
 [[walls]]
 shape = "circle"
 condition = "no-slip"
-center = [0.25, 0.25]
+center = [0.2, 0.2]
 radius = {r1}
 motion.angular_velocity = {omega}
-motion.center = [0.25, 0.25]
+motion.center = [0.2, 0.2]
 [resolution]
 spacing = 0.0125
 [time]
 end = 1.5
 [scales]
 length = 0.2
-speed = 0.1
-"#,
-        ring.join(", ")
+speed = 0.1"#,
+            ring.join(", ")
+        ),
     );
     let scene = common::scene(&text);
     let mut solver = CpuSolver::new(scene.clone());
