@@ -1,4 +1,6 @@
-// The wall-motion stage. `place`: every particle of a moving wall where its body's law
+// The wall-motion stage, the bodies' states at the step's end. `lead` (before the viscous
+// stage): every particle of a moving wall takes its velocity then, where it stands.
+// `place` (after the advection): every particle of a moving wall where its body's law
 // puts it, from where it stood at t = 0: r = c + R (r0 - c0), v = u + omega x r, and
 // (TURN = 1, a wall rotates) its normal R n0. `push_out`: a fluid particle behind the
 // moving wall particle nearest it (faces before corners, ties to the lower index) is
@@ -56,6 +58,22 @@ fn rotate(c: vec2<f32>, d: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(c.x * d.x - c.y * d.y, c.y * d.x + c.x * d.y);
 }
 
+// The local velocity of a body's point at r from its centre.
+fn local_velocity(b: Body, r: vec2<f32>) -> vec2<f32> {
+    return b.velocity + b.angular_velocity * vec2<f32>(-r.y, r.x);
+}
+
+@compute @workgroup_size(64)
+fn lead(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let k = flat_index(id, nwg, 64u);
+    if k >= COUNT {
+        return;
+    }
+    let m = moving[k];
+    let b = bodies[m.body];
+    velocity[m.index] = local_velocity(b, rotate(b.rotation, m.position - b.center0));
+}
+
 @compute @workgroup_size(64)
 fn place(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let k = flat_index(id, nwg, 64u);
@@ -66,7 +84,7 @@ fn place(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) 
     let b = bodies[m.body];
     let r = rotate(b.rotation, m.position - b.center0);
     position[m.index] = wrap(b.center + r);
-    velocity[m.index] = b.velocity + b.angular_velocity * vec2<f32>(-r.y, r.x);
+    velocity[m.index] = local_velocity(b, r);
     if TURN != 0u {
         walls[m.index - params.n_fluid].normal = rotate(b.rotation, m.normal);
     }

@@ -1,5 +1,6 @@
-//! The wall-motion pass (`shaders/wall_motion.wgsl`) places a translating and rotating
-//! wall and pushes out the fluid it swept over as its CPU twin does, to f32 accuracy; and
+//! The wall-motion pass (`shaders/wall_motion.wgsl`) gives a translating and rotating
+//! wall its velocities, places it and pushes out the fluid it swept over as its CPU twin
+//! does, to f32 accuracy; and
 //! a GPU run of a moving body follows the CPU run over its first steps.
 
 mod common;
@@ -67,6 +68,22 @@ fn the_pass_places_turns_and_pushes_out_as_its_twin() {
     let scales = Scales::of(&scene);
     let pass = WallMotionPass::new(&ctx, scene.kernel.kind, &state, &motion, scales, true).unwrap();
     pass.write_states(&ctx, t);
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    pass.record_lead(&mut encoder);
+    ctx.queue.submit([encoder.finish()]);
+    let mut led = solver.particles.clone();
+    motion.lead(&mut led, t);
+    let velocity = state.read_velocity(&ctx, &state.velocity, scales).unwrap();
+    let dv = (0..led.len())
+        .map(|i| (velocity[i] - led.velocity[i]).length())
+        .fold(0.0, f64::max)
+        / scene.speed_scale;
+    eprintln!("wall_motion lead: velocities {dv:.2e} U");
+    assert!(dv < 1e-4, "{dv}");
+    assert!(
+        (0..led.n_fluid).all(|i| led.velocity[i] == solver.particles.velocity[i]),
+        "the lead sets only the walls' velocities"
+    );
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     pass.record(&mut encoder);
     ctx.queue.submit([encoder.finish()]);

@@ -215,3 +215,35 @@ fn a_rotating_circle_turns_its_normals_and_carries_omega_cross_r() {
         assert!((n - r.normalize()).length() < 1e-9, "{n} against {r}");
     }
 }
+
+/// The fluid's x-momentum over rho: in a closed box whose walls stand still, a
+/// divergence-free flow past a body moving at U holds -U A (A the body's area), whatever
+/// the flow's shape.
+fn fluid_flux(p: &tangent::Particles) -> f64 {
+    (0..p.n_fluid).map(|i| p.volume(i) * p.velocity[i].x).sum()
+}
+
+#[test]
+fn each_step_meets_the_walls_velocity_at_its_end() {
+    // The square starts from rest: a step that imposed the walls' velocity at its start
+    // would leave the fluid at rest after the first step. D = 16 dx.
+    let scene = common::scene(&boxed(SQUARE).replace("particles = 41", "particles = 161"));
+    let mut solver = CpuSolver::new(scene);
+    let area = 0.1 * 0.1;
+    for step in 1..=30 {
+        solver.step().unwrap();
+        let u = solver.wall_motion().unwrap().motions[0]
+            .state(solver.time)
+            .velocity
+            .x;
+        let share = -fluid_flux(&solver.particles) / (u * area);
+        eprintln!("step {step}: the fluid's flux {share:.3} of -U A");
+        let least = if step == 1 { 0.5 } else { 0.9 };
+        if step == 1 || step >= 10 {
+            assert!(
+                share > least && share < 1.05,
+                "step {step}: the fluid's flux {share} of the square's -U A"
+            );
+        }
+    }
+}

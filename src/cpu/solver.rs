@@ -290,6 +290,10 @@ impl CpuSolver {
         }
         let dt = self.next_dt();
         lap(Stage::TimeStep.name());
+        if let Some(m) = &self.wall_motion {
+            m.lead(&mut self.particles, self.time + dt);
+            lap(Stage::WallMotion.name());
+        }
         let s = &self.scene;
         let step = self.steps + 1;
         let mut force = if self.plan.has(Stage::BodyForce) {

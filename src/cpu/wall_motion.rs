@@ -1,5 +1,7 @@
-//! The wall-motion stage (plan stage `wall-motion`): the particles of every moving wall
-//! placed where its law puts them, with the wall's local velocity (translation plus
+//! The wall-motion stage (plan stage `wall-motion`): before the viscous stage every moving
+//! wall particle takes its velocity at the step's end (the no-slip and wall conditions the
+//! step imposes are the ones its end state must meet); after the advection the particles
+//! are placed where the law puts them, with the wall's local velocity (translation plus
 //! omega x r) and, for a rotating wall, its normals turned (the every-step
 //! `wall-tangents` stage); then every fluid particle a wall swept over is pushed back in
 //! front of it. [`wall_motion`] is the CPU twin of `shaders/wall_motion.wgsl`.
@@ -82,6 +84,16 @@ impl WallMotion {
     /// Whether any body rotates, so that normals turn every step.
     pub fn rotates(&self) -> bool {
         self.motions.iter().any(Motion::rotates)
+    }
+
+    /// Gives the moving walls their velocities at time `t`, where they stand: a step to
+    /// `t` imposes the wall velocity its end state must meet, not the one it starts from
+    /// (which would lag the fluid a step behind an accelerating body).
+    pub fn lead(&self, p: &mut Particles, t: f64) {
+        let placed = wall_motion(&self.particles, &self.centers(), &self.states(t));
+        for (m, q) in self.particles.iter().zip(placed) {
+            p.velocity[m.index as usize] = q.velocity;
+        }
     }
 
     /// Puts the moving walls where they are at time `t` (normals turned where `turn`).

@@ -505,7 +505,13 @@ impl GpuSolver {
             mark(&mut encoder, "equation-of-state");
             w.equation_of_state.record(&mut encoder, st);
         }
+        // Timed with the viscous stage: the walls' velocities at the step's end, which
+        // the no-slip ghosts and the wall conditions carry.
         mark(&mut encoder, "viscous");
+        if let Some(m) = &ps.wall_motion {
+            m.write_states(&self.ctx, self.time + dt);
+            m.record_lead(&mut encoder);
+        }
         ps.viscous.0.record(&mut encoder, &ps.viscous.1, st);
         // Timed with the viscous stage: all of them make v*.
         if let Some(w) = &ps.wall_force {
@@ -631,7 +637,6 @@ impl GpuSolver {
         // Timed with the advection: the walls move to the step's end, and the fluid that
         // left the domain is counted.
         if let Some(m) = &ps.wall_motion {
-            m.write_states(&self.ctx, self.time + dt);
             m.record(&mut encoder);
         }
         if let Some(f) = &ps.free_surface {

@@ -1,6 +1,8 @@
 //! `shaders/wall_motion.wgsl`: the wall-motion stage on the device (the moving walls
-//! placed where their laws put them, normals turned where a wall rotates, swept fluid
-//! pushed out). CPU twins: [`crate::cpu::wall_motion::wall_motion`] and
+//! given their velocities at the step's end before the viscous stage; after the
+//! advection placed where their laws put them, normals turned where a wall rotates, swept
+//! fluid pushed out). CPU twins: [`crate::cpu::wall_motion::WallMotion::lead`],
+//! [`crate::cpu::wall_motion::wall_motion`] and
 //! [`crate::cpu::wall_motion::WallMotion::push_out`].
 
 use super::{
@@ -41,6 +43,7 @@ pub struct WallMotionPass {
     motion: WallMotion,
     scales: Scales,
     bodies: wgpu::Buffer,
+    lead: wgpu::ComputePipeline,
     place: wgpu::ComputePipeline,
     push_out: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
@@ -101,15 +104,16 @@ impl WallMotionPass {
             ]
             .concat(),
             &layout,
-            &["place", "push_out"],
+            &["lead", "place", "push_out"],
             kernel,
             &[
                 ("COUNT", moving.len() as f64),
                 ("TURN", if turn { 1.0 } else { 0.0 }),
             ],
         );
-        let push_out = pipelines.pop().expect("two entry points");
-        let place = pipelines.pop().expect("two entry points");
+        let push_out = pipelines.pop().expect("three entry points");
+        let place = pipelines.pop().expect("three entry points");
+        let lead = pipelines.pop().expect("three entry points");
         let bind = bind_group(
             ctx,
             "wall_motion",
@@ -130,6 +134,7 @@ impl WallMotionPass {
             motion: motion.clone(),
             scales,
             bodies,
+            lead,
             place,
             push_out,
             bind,
@@ -138,8 +143,8 @@ impl WallMotionPass {
         })
     }
 
-    /// Writes the bodies' states at time `t` (SI), for the next [`WallMotionPass::record`]
-    /// to read.
+    /// Writes the bodies' states at time `t` (SI), for the next [`WallMotionPass::record_lead`]
+    /// and [`WallMotionPass::record`] to read.
     pub fn write_states(&self, ctx: &GpuContext, t: f64) {
         let s = self.scales;
         let bodies: Vec<GpuBody> = self
@@ -158,6 +163,17 @@ impl WallMotionPass {
             .collect();
         ctx.queue
             .write_buffer(&self.bodies, 0, bytemuck::cast_slice(&bodies));
+    }
+
+    /// Gives the moving walls their velocities at the written time, where they stand.
+    pub fn record_lead(&self, encoder: &mut wgpu::CommandEncoder) {
+        dispatch(
+            encoder,
+            "wall_motion lead",
+            &self.bind,
+            self.per_dimension,
+            &[(&self.lead, groups(self.motion.particles.len() as u32))],
+        );
     }
 
     /// Places the walls, then pushes out the fluid they swept over.
