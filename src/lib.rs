@@ -10,7 +10,9 @@
 //! 2. **mbt-ghosts** — for every fluid particle near a wall, the mirror images of its fluid
 //!    neighbours about the tangent of each nearby wall particle, with the corner rule and
 //!    the over-creation count ([`sph::mbt`]).
-//! 3. **time-step** — dt from the advective (seed Eq. 15), viscous and force limits.
+//! 3. **time-step** — dt from the advective (seed Eq. 15), viscous and force limits;
+//!    **wall-motion** gives the moving walls their velocities at the step's end, which the
+//!    no-slip ghosts and the wall conditions carry.
 //! 4. **viscous** + **body-force** (with **flow-drive**, **fringe** and the rival
 //!    treatments' wall forces where the scene has them) — predictor
 //!    v* = v + dt (nu lap v + F + a_fringe + a_wall).
@@ -19,9 +21,12 @@
 //! 6. **projection** — v = v* - dt grad p / rho.
 //! 7. **shifting** — Fickian particle shifting (Lind et al. 2012), keeping particles off
 //!    the walls.
-//! 8. **advection** — r += dt v + dr, with the wall-crossing guard; **periodic-wrap**.
+//! 8. **advection** — r += dt v + dr, with the wall-crossing guard; **periodic-wrap**;
+//!    **wall-motion** places the moving walls at the step's end and pushes out the fluid
+//!    they swept over.
 //!
-//! Wall tangents (the wall particles' normals) are set once at start: walls are static.
+//! Wall tangents (the wall particles' normals) are set once at start, and again every step
+//! (**wall-tangents**) only where a wall rotates.
 //!
 //! The CPU backend ([`cpu`]) is the f64 reference; the GPU backend ([`gpu`], wgpu compute
 //! shaders, f32) runs the same plan with a CPU twin for every shader.

@@ -3,7 +3,7 @@
 //! Fluid particles come first, `0..n_fluid`; wall particles follow, `n_fluid..len()`. A GPU
 //! run downloads into the same struct for output and diagnostics.
 
-use crate::scene::geometry::{fluid_mass, fluid_particles_in, wall_particles};
+use crate::scene::geometry::fluid_mass;
 use crate::scene::{Reference, Scene};
 use crate::sph::boundary::WallCondition;
 use glam::DVec2;
@@ -47,14 +47,8 @@ impl Particles {
     /// ([`fluid_mass`]: rho dx^2 unless an obstacle took lattice points; in fluid regions
     /// rho dx^2).
     pub fn for_scene(scene: &Scene) -> Particles {
-        let fluid = fluid_particles_in(
-            &scene.domain,
-            &scene.walls,
-            &scene.fluid_regions,
-            scene.dx,
-            scene.circle_rings(),
-        );
-        let walls = wall_particles(&scene.walls, scene.dx, &scene.domain);
+        let fluid = scene.fluid_positions();
+        let walls = scene.wall_particles_for(&fluid);
         let n_fluid = fluid.len();
         let n = n_fluid + walls.len();
         let wall_mass = scene.density * scene.dx * scene.dx;

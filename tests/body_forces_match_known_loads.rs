@@ -79,44 +79,10 @@ fn a_turning_cylinder_feels_the_couette_torque() {
     // 8 spacings across the gap, to 1.5 s (the slowest mode has decayed by e^-15). The
     // torque per unit depth is 4 pi mu omega R1^2 R2^2 / (R2^2 - R1^2) on each, against
     // the turning; the Laplacian form's flux alone gives (R1^2 + R2^2) / (2 R2^2) of it
-    // on the turning one. The domain's sides touch the ring, so that its wall particles
-    // and the ring's are one pressure system (README's limits).
+    // on the turning one. The domain's sides touch the ring.
     let (omega, r1, mu) = (1.0, 0.1, 1.0e-2);
     let r2 = 0.2 * (std::f64::consts::PI / 48.0).cos();
-    let ring: Vec<String> = (0..48)
-        .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / 48.0;
-            format!("[{}, {}]", 0.2 + 0.2 * a.cos(), 0.2 + 0.2 * a.sin())
-        })
-        .collect();
-    let text = common::box_case(
-        "circular-couette",
-        [0.4, 0.4],
-        &format!("density = 1.0\nviscosity = {mu}"),
-        None,
-        &format!(
-            r#"[[walls]]
-shape = "polygon"
-solid = false
-condition = "no-slip"
-points = [{}]
-[[walls]]
-shape = "circle"
-condition = "no-slip"
-center = [0.2, 0.2]
-radius = {r1}
-motion.angular_velocity = {omega}
-motion.center = [0.2, 0.2]
-[resolution]
-spacing = 0.0125
-[time]
-end = 1.5
-[scales]
-length = 0.2
-speed = 0.1"#,
-            ring.join(", ")
-        ),
-    );
+    let text = common::circular_couette(0.4, 1.5);
     let scene = common::scene(&text);
     let mut solver = CpuSolver::new(scene.clone());
     while solver.time < scene.time.end - 1e-9 {

@@ -20,7 +20,6 @@ use crate::cpu::stages::Neighbourhood;
 use crate::cpu::{CpuSolver, StepError};
 use crate::particles::Particles;
 use crate::scene::Scene;
-use crate::scene::geometry::wall_particles;
 use crate::scene::motion;
 use crate::sph::operators;
 use glam::DVec2;
@@ -63,7 +62,7 @@ pub struct BodyWalls {
 impl BodyWalls {
     /// The wall particles of `bodies` (indices into `scene.walls`).
     pub fn of(scene: &Scene, bodies: &[usize]) -> BodyWalls {
-        let walls = wall_particles(&scene.walls, scene.dx, &scene.domain);
+        let walls = scene.wall_particles();
         BodyWalls {
             bodies: bodies.to_vec(),
             owner: walls

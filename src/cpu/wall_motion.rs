@@ -9,7 +9,6 @@
 use crate::cpu::neighbours::NeighbourLists;
 use crate::particles::Particles;
 use crate::scene::Scene;
-use crate::scene::geometry::wall_particles;
 use crate::scene::motion::{BodyState, Motion};
 use crate::sph::domain::Domain;
 use glam::DVec2;
@@ -50,7 +49,7 @@ impl WallMotion {
         if scene.motions.is_empty() {
             return None;
         }
-        let walls = wall_particles(&scene.walls, scene.dx, &scene.domain);
+        let walls = scene.wall_particles();
         let mut particles = Vec::new();
         let mut moving = vec![false; walls.len()];
         for (k, moves) in moving.iter_mut().enumerate() {

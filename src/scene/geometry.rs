@@ -155,6 +155,25 @@ impl WallParticles {
     pub fn len(&self) -> usize {
         self.position.len()
     }
+    /// Only the particles whose flag in `keep` is set, in their order.
+    pub fn retain(self, keep: &[bool]) -> WallParticles {
+        fn kept<T>(v: Vec<T>, keep: &[bool]) -> Vec<T> {
+            v.into_iter()
+                .zip(keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| x)
+                .collect()
+        }
+        WallParticles {
+            position: kept(self.position, keep),
+            normal: kept(self.normal, keep),
+            velocity: kept(self.velocity, keep),
+            condition: kept(self.condition, keep),
+            corner: kept(self.corner, keep),
+            body: kept(self.body, keep),
+            area: kept(self.area, keep),
+        }
+    }
     pub fn is_empty(&self) -> bool {
         self.position.is_empty()
     }
@@ -369,6 +388,52 @@ pub fn fluid_particles(domain: &Domain, walls: &[Wall], dx: f64, rings: usize) -
 
 /// [`fluid_particles`] kept to the fluid regions, where there are any (a point on a
 /// region's edge is in it).
+/// Per wall particle, whether a chain of pairs closer than `support` (fluid to wall, wall
+/// to wall) joins it to a fluid particle. Walls no chain reaches share no pair with the
+/// fluid, directly or through other walls: nothing they hold reaches the fluid.
+pub fn walls_reached(fluid: &[DVec2], walls: &[DVec2], support: f64, domain: &Domain) -> Vec<bool> {
+    let size = domain.size();
+    let cells = [0, 1].map(|a| ((size[a] / support).floor() as i64).max(1));
+    let cell_of = |p: DVec2| {
+        [0, 1].map(|a| {
+            (((p[a] - domain.min[a]) / size[a] * cells[a] as f64).floor() as i64)
+                .clamp(0, cells[a] - 1)
+        })
+    };
+    let mut grid: std::collections::HashMap<[i64; 2], Vec<usize>> = Default::default();
+    for (k, &w) in walls.iter().enumerate() {
+        grid.entry(cell_of(w)).or_default().push(k);
+    }
+    let mut reached = vec![false; walls.len()];
+    let mut queue = Vec::new();
+    let reach = |p: DVec2, reached: &mut [bool], queue: &mut Vec<usize>| {
+        let c = cell_of(p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let mut key = [c[0] + dx, c[1] + dy];
+                for a in 0..2 {
+                    if domain.periodic[a] {
+                        key[a] = key[a].rem_euclid(cells[a]);
+                    }
+                }
+                for &k in grid.get(&key).into_iter().flatten() {
+                    if !reached[k] && domain.min_image(p - walls[k]).length() < support {
+                        reached[k] = true;
+                        queue.push(k);
+                    }
+                }
+            }
+        }
+    };
+    for &p in fluid {
+        reach(p, &mut reached, &mut queue);
+    }
+    while let Some(k) = queue.pop() {
+        reach(walls[k], &mut reached, &mut queue);
+    }
+    reached
+}
+
 pub fn fluid_particles_in(
     domain: &Domain,
     walls: &[Wall],

@@ -246,6 +246,42 @@ impl Scene {
         (self.kernel.support() / self.dx - 1e-9).ceil() as usize
     }
 
+    /// The fluid particles as the scene places them at t = 0 (before any perturbation).
+    pub fn fluid_positions(&self) -> Vec<DVec2> {
+        geometry::fluid_particles_in(
+            &self.domain,
+            &self.walls,
+            &self.fluid_regions,
+            self.dx,
+            self.circle_rings(),
+        )
+    }
+
+    /// The scene's wall particles, with `fluid` its fluid particles at t = 0: every wall's
+    /// ([`geometry::wall_particles`]), less, where there is no free surface, those no chain
+    /// of neighbours joins to the fluid ([`geometry::walls_reached`]), such as the domain's
+    /// sides round a container polygon that keeps clear of them. Without a free surface the
+    /// fluid fills what its walls enclose and never reaches them; kept, they would make a
+    /// pressure system of their own, singular by its own constants, which the solve's one
+    /// mean removal (over every unknown) would leave inconsistent.
+    pub fn wall_particles_for(&self, fluid: &[DVec2]) -> geometry::WallParticles {
+        let walls = geometry::wall_particles(&self.walls, self.dx, &self.domain);
+        if self.free_surface.is_some() {
+            return walls;
+        }
+        let reached =
+            geometry::walls_reached(fluid, &walls.position, self.kernel.support(), &self.domain);
+        match reached.iter().all(|r| *r) {
+            true => walls,
+            false => walls.retain(&reached),
+        }
+    }
+
+    /// [`Scene::wall_particles_for`] the fluid the scene places.
+    pub fn wall_particles(&self) -> geometry::WallParticles {
+        self.wall_particles_for(&self.fluid_positions())
+    }
+
     /// Re = U L / nu with the scene's scales.
     pub fn reynolds(&self) -> f64 {
         self.speed_scale * self.length_scale / self.nu()

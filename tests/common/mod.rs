@@ -53,6 +53,47 @@ left = {{ condition = "no-slip" }}
     )
 }
 
+/// Circular Couette flow in the box [0, size]^2: a cylinder of radius 0.1 turning at
+/// 1 rad/s inside a still 48-sided container of radius 0.2 (corners), both about the box's
+/// centre, rho = 1, nu = 0.01, spacing 0.0125 (8 spacings across the gap), to `end`.
+pub fn circular_couette(size: f64, end: f64) -> String {
+    let c = size / 2.0;
+    let ring: Vec<String> = (0..48)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 48.0;
+            format!("[{}, {}]", c + 0.2 * a.cos(), c + 0.2 * a.sin())
+        })
+        .collect();
+    box_case(
+        "circular-couette",
+        [size, size],
+        "density = 1.0\nviscosity = 1.0e-2",
+        None,
+        &format!(
+            r#"[[walls]]
+shape = "polygon"
+solid = false
+condition = "no-slip"
+points = [{}]
+[[walls]]
+shape = "circle"
+condition = "no-slip"
+center = [{c}, {c}]
+radius = 0.1
+motion.angular_velocity = 1.0
+motion.center = [{c}, {c}]
+[resolution]
+spacing = 0.0125
+[time]
+end = {end}
+[scales]
+length = 0.2
+speed = 0.1"#,
+            ring.join(", ")
+        ),
+    )
+}
+
 /// Water at rest under gravity filling `[0, water]` of a no-slip box `[0, size]`
 /// (metres, spacing 0.025 m), a free surface above it, with `overrides`.
 pub fn water_in_a_box(water: [f64; 2], size: [f64; 2], speed: f64, overrides: &[&str]) -> Scene {
