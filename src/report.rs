@@ -1749,10 +1749,15 @@ fn moving_square(src: &Source) -> Result<String> {
     if let Some(c) = column {
         md.prepend("host", c);
     }
-    let notes = "Where a command is followed by itself with `--reuse`, its run stopped at its \
-                 checkpoint (a `--max-wall-time` limit or a stop request) and the second went \
-                 on from it: a resumed run is the uninterrupted one \
-                 (`resumed_runs_match_uninterrupted_runs`).\n";
+    let notes = match commands.iter().any(|c| c.ends_with("--reuse")) {
+        true => {
+            "Where a command is followed by itself with `--reuse`, its run stopped at its \
+             checkpoint (a `--max-wall-time` limit or a stop request) and the second went on \
+             from it: a resumed run is the uninterrupted one \
+             (`resumed_runs_match_uninterrupted_runs`).\n"
+        }
+        false => "",
+    };
     Ok(head(&commands, notes, &hw) + "\n" + &md.render())
 }
 
