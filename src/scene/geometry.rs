@@ -386,8 +386,6 @@ pub fn fluid_particles(domain: &Domain, walls: &[Wall], dx: f64, rings: usize) -
     fluid_particles_in(domain, walls, &[], dx, rings)
 }
 
-/// [`fluid_particles`] kept to the fluid regions, where there are any (a point on a
-/// region's edge is in it).
 /// Per wall particle, whether a chain of pairs closer than `support` (fluid to wall, wall
 /// to wall) joins it to a fluid particle. Walls no chain reaches share no pair with the
 /// fluid, directly or through other walls: nothing they hold reaches the fluid.
@@ -434,6 +432,8 @@ pub fn walls_reached(fluid: &[DVec2], walls: &[DVec2], support: f64, domain: &Do
     reached
 }
 
+/// [`fluid_particles`] kept to the fluid regions, where there are any (a point on a
+/// region's edge is in it).
 pub fn fluid_particles_in(
     domain: &Domain,
     walls: &[Wall],
@@ -522,6 +522,34 @@ pub fn fluid_mass(domain: &Domain, walls: &[Wall], dx: f64, density: f64, fluid:
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn walls_are_reached_across_a_periodic_axis_and_through_other_walls() {
+        let periodic = Domain {
+            min: DVec2::ZERO,
+            max: DVec2::ONE,
+            periodic: [true, false],
+        };
+        let fluid = [DVec2::new(0.95, 0.5)];
+        // 0.07 from the fluid across the wrap; 0.08 from the first; far from both.
+        let walls = [
+            DVec2::new(0.02, 0.5),
+            DVec2::new(0.02, 0.58),
+            DVec2::new(0.5, 0.5),
+        ];
+        assert_eq!(
+            walls_reached(&fluid, &walls, 0.1, &periodic),
+            [true, true, false]
+        );
+        let closed = Domain {
+            periodic: [false, false],
+            ..periodic
+        };
+        assert_eq!(
+            walls_reached(&fluid, &walls, 0.1, &closed),
+            [false, false, false]
+        );
+    }
 
     fn square() -> (Domain, Vec<Wall>) {
         let d = Domain {
