@@ -1,7 +1,7 @@
 //! A container polygon clear of the domain's sides: the sides' wall particles, which no
 //! fluid reaches, are left out of the scene, and a cylinder turning inside the container
-//! runs on both backends (kept, they were a pressure system of their own that blew the
-//! solve up within a few steps).
+//! runs on both backends (kept, they would be a pressure system of their own, which
+//! blows the solve up within a few steps).
 
 mod common;
 
