@@ -48,7 +48,7 @@ impl Particles {
     /// rho dx^2).
     pub fn for_scene(scene: &Scene) -> Particles {
         let fluid = scene.fluid_positions();
-        let walls = scene.wall_particles_for(&fluid);
+        let walls = scene.wall_particles();
         let n_fluid = fluid.len();
         let n = n_fluid + walls.len();
         let wall_mass = scene.density * scene.dx * scene.dx;
@@ -68,7 +68,7 @@ impl Particles {
         masses.resize(n, wall_mass);
         let mut velocity = vec![DVec2::ZERO; n_fluid];
         velocity.extend_from_slice(&walls.velocity);
-        let mut position = fluid;
+        let mut position = fluid.to_vec();
         let r = &scene.case.resolution;
         if r.perturbation > 0.0 {
             perturb(
@@ -88,9 +88,9 @@ impl Particles {
             pressure: vec![0.0; n],
             mass: masses,
             density: vec![scene.density; n],
-            wall_normal: walls.normal,
-            wall_condition: walls.condition,
-            wall_corner: walls.corner,
+            wall_normal: walls.normal.clone(),
+            wall_condition: walls.condition.clone(),
+            wall_corner: walls.corner.clone(),
         };
         // A run against a flow that is not at rest at t = 0 starts from it.
         if let Some(Reference::Exact(exact)) = scene.reference {

@@ -70,7 +70,7 @@ impl BodyWalls {
                 .iter()
                 .map(|w| bodies.iter().position(|b| b == w))
                 .collect(),
-            length: walls.area,
+            length: walls.area.clone(),
         }
     }
 }

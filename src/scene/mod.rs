@@ -25,6 +25,7 @@ use geometry::{FluidRegion, Shape, Wall};
 use glam::DVec2;
 pub use parse::canonical_key;
 use std::path::Path;
+use std::sync::OnceLock;
 
 /// The most particles a scene's starting lattice may hold: beyond it the memory for one
 /// step alone runs to tens of gigabytes.
@@ -152,6 +153,14 @@ pub struct Scene {
     pub sample_times: Vec<f64>,
     /// The case as resolved (overrides applied), echoed into summary.json.
     pub case: CaseFile,
+    placement: OnceLock<Placement>,
+}
+
+/// [`Scene::fluid_positions`] and [`Scene::wall_particles`].
+#[derive(Clone, Debug)]
+struct Placement {
+    fluid: Vec<DVec2>,
+    walls: geometry::WallParticles,
 }
 
 impl Scene {
@@ -247,39 +256,47 @@ impl Scene {
     }
 
     /// The fluid particles as the scene places them at t = 0 (before any perturbation).
-    pub fn fluid_positions(&self) -> Vec<DVec2> {
-        geometry::fluid_particles_in(
-            &self.domain,
-            &self.walls,
-            &self.fluid_regions,
-            self.dx,
-            self.circle_rings(),
-        )
+    pub fn fluid_positions(&self) -> &[DVec2] {
+        &self.placement().fluid
     }
 
-    /// The scene's wall particles, with `fluid` its fluid particles at t = 0: every wall's
-    /// ([`geometry::wall_particles`]), less, where there is no free surface, those no chain
-    /// of neighbours joins to the fluid ([`geometry::walls_reached`]), such as the domain's
-    /// sides round a container polygon that keeps clear of them. Without a free surface the
-    /// fluid fills what its walls enclose and never reaches them; kept, they would make a
-    /// pressure system of their own, singular by its own constants, which the solve's one
-    /// mean removal (over every unknown) would leave inconsistent.
-    pub fn wall_particles_for(&self, fluid: &[DVec2]) -> geometry::WallParticles {
-        let walls = geometry::wall_particles(&self.walls, self.dx, &self.domain);
-        if self.free_surface.is_some() {
-            return walls;
-        }
-        let reached =
-            geometry::walls_reached(fluid, &walls.position, self.kernel.support(), &self.domain);
-        match reached.iter().all(|r| *r) {
-            true => walls,
-            false => walls.retain(&reached),
-        }
+    /// The scene's wall particles: every wall's ([`geometry::wall_particles`]), less, where
+    /// there is no free surface, those no chain of neighbours joins to the fluid at t = 0
+    /// ([`geometry::walls_reached`]), such as the domain's sides round a container polygon
+    /// that keeps clear of them. Without a free surface the fluid fills what its walls
+    /// enclose and never reaches them; kept, they would make a pressure system of their
+    /// own, singular by its own constants, which the solve's one mean removal (over every
+    /// unknown) would leave inconsistent.
+    pub fn wall_particles(&self) -> &geometry::WallParticles {
+        &self.placement().walls
     }
 
-    /// [`Scene::wall_particles_for`] the fluid the scene places.
-    pub fn wall_particles(&self) -> geometry::WallParticles {
-        self.wall_particles_for(&self.fluid_positions())
+    /// The particles at t = 0, placed on first use: the particles, the wall-motion map and
+    /// every body's force map read the same set, and no field that shapes it changes after
+    /// the scene is built.
+    fn placement(&self) -> &Placement {
+        self.placement.get_or_init(|| {
+            let fluid = geometry::fluid_particles_in(
+                &self.domain,
+                &self.walls,
+                &self.fluid_regions,
+                self.dx,
+                self.circle_rings(),
+            );
+            let mut walls = geometry::wall_particles(&self.walls, self.dx, &self.domain);
+            if self.free_surface.is_none() {
+                let reached = geometry::walls_reached(
+                    &fluid,
+                    &walls.position,
+                    self.kernel.support(),
+                    &self.domain,
+                );
+                if !reached.iter().all(|r| *r) {
+                    walls = walls.retain(&reached);
+                }
+            }
+            Placement { fluid, walls }
+        })
     }
 
     /// Re = U L / nu with the scene's scales.
@@ -1003,16 +1020,9 @@ impl Scene {
             reference,
             sample_times,
             case,
+            placement: OnceLock::new(),
         };
-        if geometry::fluid_particles_in(
-            &scene.domain,
-            &scene.walls,
-            &scene.fluid_regions,
-            dx,
-            scene.circle_rings(),
-        )
-        .is_empty()
-        {
+        if scene.fluid_positions().is_empty() {
             return Err(err(
                 "domain",
                 "no fluid particle fits inside the walls".into(),
