@@ -366,12 +366,31 @@ fn references_and_drives_that_do_not_fit_the_scene() {
             "[0, 1]",
         ),
         ("sph.sound_speed_factor=0", "sph.sound_speed_factor", "> 0"),
+        (
+            "sph.density_relaxation=1.5",
+            "sph.density_relaxation",
+            "[0, 1]",
+        ),
     ];
     for (set, key, words) in cases {
         let e = refuse(&base(), &[set]);
         assert_eq!(e.key, key, "--set {set}: {e}");
         assert!(e.message.contains(words), "--set {set}: {e}");
     }
+}
+
+#[test]
+fn the_density_relaxation_is_refused_where_it_has_no_meaning() {
+    let e = refuse(
+        &base(),
+        &["sph.scheme=\"wcsph\"", "sph.density_relaxation=0.05"],
+    );
+    assert_eq!(e.key, "sph.density_relaxation", "{e}");
+    assert!(e.message.contains("WCSPH"), "{e}");
+    let dam = std::fs::read_to_string(common::repo().join("cases/dam-break.toml")).unwrap();
+    let e = refuse(&dam, &["sph.density_relaxation=0.05"]);
+    assert_eq!(e.key, "sph.density_relaxation", "{e}");
+    assert!(e.message.contains("free surface"), "{e}");
 }
 
 #[test]

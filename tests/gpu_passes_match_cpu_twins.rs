@@ -1,6 +1,6 @@
-//! Each GPU predictor and kernel-sum pass (`viscous`, `divergence`, `projection`,
-//! `wall_force`, `fringe`) and each reduction (`fringe_force`, `max_speed`,
-//! `mean_velocity`) gives what its CPU twin gives on the same disordered input, ghosts and
+//! Each GPU predictor and kernel-sum pass (`viscous`, `divergence` with and without the
+//! density relaxation, `projection`, `wall_force`, `fringe`) and each reduction
+//! (`fringe_force`, `max_speed`, `mean_velocity`) gives what its CPU twin gives on the same disordered input, ghosts and
 //! a body force included, to f32 accuracy; so do the free surface's passes (`free_surface`,
 //! the Dirichlet assembly and its solve, `first_moment`, the renormalised projection and
 //! the shifting at the surface) on a collapsing water column.
@@ -15,8 +15,8 @@ use tangent::cpu::ppe::{
     PressureSystem, assemble, assemble_into, cholesky_solve_definite, correct_first_moment, pcg,
 };
 use tangent::cpu::stages::{
-    Neighbourhood, ShiftParams, divergence, free_surface, fringe, fringe_force, projection,
-    renormalised_gradient, shifting, viscous, wall_force, without_body_force,
+    Neighbourhood, ShiftParams, density_relaxation, divergence, free_surface, fringe, fringe_force,
+    projection, renormalised_gradient, shifting, viscous, wall_force, without_body_force,
 };
 use tangent::gpu::GpuContext;
 use tangent::gpu::buffers;
@@ -88,28 +88,44 @@ fn viscous_matches_its_twin() {
     assert!(worst < 1e-3, "{worst}");
 }
 
-#[test]
-fn divergence_matches_its_twin() {
-    let Some(ctx) = common::gpu("divergence_matches_its_twin") else {
+/// The divergence pass against its twins, with the density relaxation's share `alpha`.
+fn divergence_against_its_twin(name: &str, alpha: f64) {
+    let Some(ctx) = common::gpu(name) else {
         return;
     };
     let (solver, nl, gl, dt) = seeded();
     let s = &solver.scene;
     let nb = Neighbourhood::of(&solver, &nl, &gl);
     let v_star = viscous(&nb, s.nu(), s.body_force, dt);
-    let cpu = divergence(&nb, &v_star);
+    let mut cpu = divergence(&nb, &v_star);
+    if alpha > 0.0 {
+        let plain = cpu.clone();
+        density_relaxation(&nb, &mut cpu, alpha, dt);
+        let moved = cpu.iter().zip(&plain).filter(|(a, b)| a != b).count();
+        assert!(moved > solver.particles.n_fluid / 2, "{moved}");
+    }
     let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
     let scales = Scales::of(s);
     state.write_v_star(&ctx, &v_star, scales);
-    let pass = Divergence::new(&ctx, s.kernel.kind, None);
+    let pass = Divergence::new(&ctx, s.kernel.kind, None, alpha);
     let bind = pass.bind(&ctx, &state);
     submit(&ctx, |e| pass.record(e, &bind, &state));
     let gpu = state
         .read_scalar(&ctx, &state.divergence, 1.0 / scales.time())
         .unwrap();
     let worst = relative(&gpu, &cpu, |a, b| (a - b).abs(), f64::abs);
-    eprintln!("divergence: worst difference {worst:.2e} of the largest |div v*|");
+    eprintln!("{name}: worst difference {worst:.2e} of the largest source");
     assert!(worst < 1e-3, "{worst}");
+}
+
+#[test]
+fn divergence_matches_its_twin() {
+    divergence_against_its_twin("divergence_matches_its_twin", 0.0);
+}
+
+#[test]
+fn divergence_with_density_relaxation_matches_its_twin() {
+    divergence_against_its_twin("divergence_with_density_relaxation_matches_its_twin", 0.1);
 }
 
 #[test]
@@ -372,7 +388,7 @@ impl SurfaceCase {
     fn assemble(&self, ctx: &GpuContext, state: &GpuState) {
         let s = &self.solver.scene;
         let (kind, f) = (s.kernel.kind, s.free_surface);
-        let div = Divergence::new(ctx, kind, f);
+        let div = Divergence::new(ctx, kind, f, 0.0);
         let div_bind = div.bind(ctx, state);
         let assembly = PpeAssemble::new(ctx, kind, f);
         let assembly_bind = assembly.bind(ctx, state);

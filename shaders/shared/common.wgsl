@@ -65,6 +65,35 @@ fn kernel_sigma(h: f32) -> f32 {
     }
 }
 
+// W(r). CPU twin: Kernel::w.
+fn kernel_w(r: f32, h: f32) -> f32 {
+    let q = r / h;
+    var w = 0.0;
+    switch KERNEL {
+        case 1u: {
+            if q < 1.0 {
+                w = 1.0 - 1.5 * q * q + 0.75 * q * q * q;
+            } else if q < 2.0 {
+                let a = 2.0 - q;
+                w = 0.25 * a * a * a;
+            }
+        }
+        case 2u: {
+            if q < 2.0 {
+                let a = 1.0 - 0.5 * q;
+                w = a * a * a * a * (2.0 * q + 1.0);
+            }
+        }
+        default: {
+            let a = max(3.0 - q, 0.0);
+            let b = max(2.0 - q, 0.0);
+            let c = max(1.0 - q, 0.0);
+            w = a * a * a * a * a - 6.0 * b * b * b * b * b + 15.0 * c * c * c * c * c;
+        }
+    }
+    return kernel_sigma(h) * w;
+}
+
 // dW/dr.
 fn kernel_dw(r: f32, h: f32) -> f32 {
     let q = r / h;

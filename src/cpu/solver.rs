@@ -524,12 +524,15 @@ fn pressure_solve(
         .free_surface
         .filter(|_| !surface.is_empty())
         .map(|f| surface.iter().map(|d| f.is_surface(*d)).collect());
-    let div = match &dirichlet {
+    let mut div = match &dirichlet {
         Some(_) if force != DVec2::ZERO => {
             stages::divergence(nb, &stages::without_body_force(nb, v_star, force, dt))
         }
         _ => stages::divergence(nb, v_star),
     };
+    if s.density_relaxation > 0.0 {
+        stages::density_relaxation(nb, &mut div, s.density_relaxation, dt);
+    }
     lap("divergence");
     let mut system =
         ppe::assemble_into(nb, &div, dt, rho, force, spare_system, dirichlet.as_deref());

@@ -96,6 +96,19 @@ impl<'a> Neighbourhood<'a> {
         p.wall_condition[k].ghost_velocity(v[g.mother as usize], p.velocity[w], p.wall_normal[k])
     }
 
+    /// The Shepard sum C_i = sum_j V_j W_ij over fluid particle i itself, its real
+    /// neighbours (fluid and wall) and its ghosts: its density over rho0 as the kernel
+    /// counts it.
+    pub fn shepard(&self, i: usize) -> f64 {
+        let own = std::iter::once((DVec2::ZERO, self.particles.volume(i)));
+        let real = self.real(i).map(|(_, r, vol)| (r, vol));
+        let ghosts = self
+            .ghosts_of(i)
+            .iter()
+            .map(|g| (g.offset, self.ghost_volume(g)));
+        operators::shepard(self.kernel, own.chain(real).chain(ghosts))
+    }
+
     /// p_g - p_mother: the hydrostatic difference along the wall normal under a body force.
     #[inline]
     pub fn ghost_pressure_offset(&self, g: &Ghost, rho: f64, force: DVec2) -> f64 {
@@ -277,6 +290,20 @@ pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The relaxed density-invariance source (Asai et al. 2012): `div` less
+/// alpha (C_i - 1) / dt at every fluid particle, C_i its Shepard sum. Projected onto that
+/// divergence, the neighbours of a particle compressed by C_i - 1 move apart by the share
+/// alpha of it in one step. The divergence-free source alone leaves the density error
+/// that first-order advection accumulates (ahead of a moving body, where the fluid is
+/// pushed aside step after step) to the shifting. CPU twin of the divergence shader's
+/// `DENSITY_RELAXATION` term.
+pub fn density_relaxation(nb: &Neighbourhood, div: &mut [f64], alpha: f64, dt: f64) {
+    div[..nb.particles.n_fluid]
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(i, d)| *d -= alpha * (nb.shepard(i) - 1.0) / dt);
 }
 
 /// v* less the body force's part, dt F, at the fluid particles: the PPE's source under a

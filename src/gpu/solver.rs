@@ -268,7 +268,7 @@ impl PressurePasses {
         free_surface: Option<FreeSurface>,
     ) -> Result<Self, GpuError> {
         let kind = scene.kernel.kind;
-        let divergence = Divergence::new(ctx, kind, free_surface);
+        let divergence = Divergence::new(ctx, kind, free_surface, scene.density_relaxation);
         let divergence_bind = divergence.bind(ctx, state);
         let assemble = PpeAssemble::new(ctx, kind, free_surface);
         let assemble_bind = assemble.bind(ctx, state);

@@ -17,7 +17,6 @@ use crate::output::summary::Summary;
 use crate::particles::Particles;
 use crate::scene::Scene;
 use crate::scene::case::Scheme;
-use crate::sph::operators;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -106,11 +105,8 @@ pub fn shepard_sums(scene: &Scene, p: &Particles, force: DVec2) -> Option<(Vec<f
     let mut shepard = Vec::with_capacity(p.n_fluid);
     let mut smoothed = Vec::with_capacity(p.n_fluid);
     for i in 0..p.n_fluid {
-        let own = std::iter::once((DVec2::ZERO, p.volume(i)));
-        let real = nb.real(i).map(|(_, r, vol)| (r, vol));
         let ghosts = nb.ghosts_of(i);
-        let mirrored = ghosts.iter().map(|g| (g.offset, nb.ghost_volume(g)));
-        shepard.push(operators::shepard(k, own.chain(real).chain(mirrored)));
+        shepard.push(nb.shepard(i));
         let w0 = p.volume(i) * k.w(0.0);
         let (mut num, mut den) = (w0 * p.pressure[i], w0);
         for (j, r, vol) in nb.real(i).filter(|(j, _, _)| p.is_fluid(*j)) {

@@ -339,6 +339,10 @@ pub struct SphSection {
     /// Carry the velocity to the shifted position, v += (grad v) dr (Lind et al. 2012).
     #[serde(default = "yes")]
     pub shifting_velocity_correction: bool,
+    /// ISPH: the share of each fluid particle's density error the pressure solve takes out
+    /// per step (Asai et al. 2012); 0 keeps the divergence-free source alone.
+    #[serde(default)]
+    pub density_relaxation: f64,
     /// eta / h in the Laplacian's 1 / (r^2 + eta^2) (Morris et al. 1997 use 0.1).
     #[serde(default = "default_softening")]
     pub laplacian_softening: f64,
@@ -365,6 +369,7 @@ impl Default for SphSection {
             shifting: default_shifting(),
             shifting_wall_distance: default_shifting_wall_distance(),
             shifting_velocity_correction: true,
+            density_relaxation: 0.0,
             laplacian_softening: default_softening(),
             free_surface_threshold: default_free_surface_threshold(),
         }

@@ -634,6 +634,14 @@ pub const SECTIONS: &[Section] = &[
                 "whether to carry the velocity to the shifted position, v += (grad v) dr",
             ),
             key(
+                "sph.density_relaxation",
+                Number,
+                "",
+                Value("0.0"),
+                "[0, 1] (0 turns it off); isph without a free surface",
+                "the share of each fluid particle's density error (its Shepard sum less one) the pressure solve takes out per step, the relaxed density-invariance source of Asai et al. (2012)",
+            ),
+            key(
                 "sph.laplacian_softening",
                 Number,
                 "",

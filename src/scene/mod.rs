@@ -130,6 +130,9 @@ pub struct Scene {
     /// The least distance from a wall tangent a shift leaves a particle at, m.
     pub shifting_wall_distance: f64,
     pub shifting_velocity_correction: bool,
+    /// ISPH: the share of each fluid particle's density error (its Shepard sum less one)
+    /// the pressure solve takes out per step; 0 where the source is div v* alone.
+    pub density_relaxation: f64,
     pub time: TimeSpec,
     pub tolerance: f64,
     pub max_iterations: u32,
@@ -722,6 +725,31 @@ impl Scene {
             corrections: case.solver.surface_corrections,
         });
 
+        let density_relaxation = case.sph.density_relaxation;
+        if !(density_relaxation.is_finite() && (0.0..=1.0).contains(&density_relaxation)) {
+            return Err(err(
+                "sph.density_relaxation",
+                format!(
+                    "expected the share of the density error taken out per step in [0, 1] (0 turns it off), found {density_relaxation}"
+                ),
+            ));
+        }
+        // The relaxation is a source of the pressure solve, and it reads each particle's
+        // Shepard sum as its density: at a free surface the sum falls short of one by the
+        // support the surface cuts off, which it would take for a density error.
+        if density_relaxation > 0.0 && case.sph.scheme == case::Scheme::Wcsph {
+            return Err(err(
+                "sph.density_relaxation",
+                "the density relaxation is a source of ISPH's pressure solve: WCSPH's continuity carries the density itself (sph.scheme = \"wcsph\")".into(),
+            ));
+        }
+        if density_relaxation > 0.0 && free_surface.is_some() {
+            return Err(err(
+                "sph.density_relaxation",
+                "the density relaxation reads the Shepard sum as the density, which a free surface ([[fluid_regions]]) cuts short: it runs in closed and periodic domains only".into(),
+            ));
+        }
+
         let t = &case.time;
         let end = positive("time.end", t.end)?;
         let cfl = positive("time.cfl", t.cfl)?;
@@ -993,6 +1021,7 @@ impl Scene {
             shifting: case.sph.shifting,
             shifting_wall_distance: case.sph.shifting_wall_distance * dx,
             shifting_velocity_correction: case.sph.shifting_velocity_correction,
+            density_relaxation,
             time: TimeSpec {
                 end,
                 steady_tolerance: t.steady_tolerance,

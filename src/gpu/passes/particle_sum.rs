@@ -113,8 +113,9 @@ impl Viscous {
 }
 
 /// `shaders/divergence.wgsl`: div v* into `divergence` (of v* less dt F under a free
-/// surface). CPU twins: [`crate::cpu::stages::divergence`],
-/// [`crate::cpu::stages::without_body_force`].
+/// surface), less the density relaxation's alpha (C_i - 1) / dt where `density_relaxation`
+/// (alpha) is positive. CPU twins: [`crate::cpu::stages::divergence`],
+/// [`crate::cpu::stages::without_body_force`], [`crate::cpu::stages::density_relaxation`].
 pub struct Divergence(ParticlePass);
 
 impl Divergence {
@@ -122,13 +123,17 @@ impl Divergence {
         ctx: &GpuContext,
         kernel: KernelKind,
         free_surface: Option<FreeSurface>,
+        density_relaxation: f64,
     ) -> Divergence {
         Divergence(ParticlePass::new(
             ctx,
             "divergence",
             include_str!("../../../shaders/divergence.wgsl"),
             kernel,
-            &[("WITHOUT_BODY_FORCE", flag(free_surface.is_some()))],
+            &[
+                ("WITHOUT_BODY_FORCE", flag(free_surface.is_some())),
+                ("DENSITY_RELAXATION", density_relaxation),
+            ],
         ))
     }
 
