@@ -230,7 +230,14 @@ impl Plan {
                 add(
                     Stage::PressureSolve,
                     Cadence::EveryStep,
-                    "scheme = ISPH".into(),
+                    if scene.density_relaxation > 0.0 {
+                        format!(
+                            "scheme = ISPH, density relaxation {}",
+                            scene.density_relaxation
+                        )
+                    } else {
+                        "scheme = ISPH".into()
+                    },
                 );
                 add(
                     Stage::Projection,
