@@ -1,7 +1,7 @@
 // div v at fluid particles (zero at wall particles), ghosts included. Under a free surface
 // (WITHOUT_BODY_FORCE) the fluid's v* is taken less dt F: the walls' Neumann condition
 // already holds the fluid against the body force, and the ghosts of dt F would count that
-// wall flux twice. With DENSITY_RELAXATION = alpha > 0 the source also takes out that share
+// wall flux twice. With DENSITY_RELAXATION = alpha > 0 the source also asks for that share
 // of the particle's density error in one step, alpha (C_i - 1) / dt with C_i its Shepard
 // sum over itself, its real neighbours and its ghosts (Asai et al. 2012). CPU twins:
 // cpu::stages::divergence, cpu::stages::without_body_force,

@@ -294,8 +294,9 @@ pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
 
 /// The relaxed density-invariance source (Asai et al. 2012): `div` less
 /// alpha (C_i - 1) / dt at every fluid particle, C_i its Shepard sum. Projected onto that
-/// divergence, the neighbours of a particle compressed by C_i - 1 move apart by the share
-/// alpha of it in one step. The divergence-free source alone leaves the density error
+/// divergence, the neighbours of a particle compressed by C_i - 1 move apart: the source
+/// asks for the share alpha of the error in one step, and the pairs' projection meets
+/// about half of it. The divergence-free source alone leaves the density error
 /// that first-order advection accumulates (ahead of a moving body, where the fluid is
 /// pushed aside step after step) to the shifting. CPU twin of the divergence shader's
 /// `DENSITY_RELAXATION` term.
