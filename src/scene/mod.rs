@@ -25,7 +25,7 @@ use geometry::{FluidRegion, Shape, Wall};
 use glam::DVec2;
 pub use parse::canonical_key;
 use std::path::Path;
-use std::sync::OnceLock;
+use std::sync::Arc;
 
 /// The most particles a scene's starting lattice may hold: beyond it the memory for one
 /// step alone runs to tens of gigabytes.
@@ -156,14 +156,51 @@ pub struct Scene {
     pub sample_times: Vec<f64>,
     /// The case as resolved (overrides applied), echoed into summary.json.
     pub case: CaseFile,
-    placement: OnceLock<Placement>,
+    /// Shared: a scene is cloned wherever a solver is built from it (also for every
+    /// body-force sample), and the particles it placed need not be copied with it.
+    placement: Arc<Placement>,
 }
 
-/// [`Scene::fluid_positions`] and [`Scene::wall_particles`].
+/// [`Scene::fluid_positions`] and [`Scene::wall_particles`], placed once when the scene
+/// is built: the particles, the wall-motion map and every body's force map read the same
+/// set, and no field that shapes it changes after.
 #[derive(Clone, Debug)]
 struct Placement {
     fluid: Vec<DVec2>,
     walls: geometry::WallParticles,
+}
+
+impl Placement {
+    fn of(
+        domain: &Domain,
+        walls: &[Wall],
+        fluid_regions: &[FluidRegion],
+        dx: f64,
+        kernel: &Kernel,
+        free_surface: bool,
+    ) -> Placement {
+        let fluid = geometry::fluid_particles_in(
+            domain,
+            walls,
+            fluid_regions,
+            dx,
+            circle_rings(kernel, dx),
+        );
+        let mut walls = geometry::wall_particles(walls, dx, domain);
+        if !free_surface {
+            let reached =
+                geometry::walls_reached(&fluid, &walls.position, kernel.support(), domain);
+            if !reached.iter().all(|r| *r) {
+                walls = walls.retain(&reached);
+            }
+        }
+        Placement { fluid, walls }
+    }
+}
+
+/// Rings of fluid particles laid around each circle: enough to fill the kernel support.
+fn circle_rings(kernel: &Kernel, dx: f64) -> usize {
+    (kernel.support() / dx - 1e-9).ceil() as usize
 }
 
 impl Scene {
@@ -255,12 +292,12 @@ impl Scene {
 
     /// Rings of fluid particles laid around each circle: enough to fill the kernel support.
     pub fn circle_rings(&self) -> usize {
-        (self.kernel.support() / self.dx - 1e-9).ceil() as usize
+        circle_rings(&self.kernel, self.dx)
     }
 
     /// The fluid particles as the scene places them at t = 0 (before any perturbation).
     pub fn fluid_positions(&self) -> &[DVec2] {
-        &self.placement().fluid
+        &self.placement.fluid
     }
 
     /// The scene's wall particles: every wall's ([`geometry::wall_particles`]), less, where
@@ -271,35 +308,7 @@ impl Scene {
     /// own, singular by its own constants, which the solve's one mean removal (over every
     /// unknown) would leave inconsistent.
     pub fn wall_particles(&self) -> &geometry::WallParticles {
-        &self.placement().walls
-    }
-
-    /// The particles at t = 0, placed on first use: the particles, the wall-motion map and
-    /// every body's force map read the same set, and no field that shapes it changes after
-    /// the scene is built.
-    fn placement(&self) -> &Placement {
-        self.placement.get_or_init(|| {
-            let fluid = geometry::fluid_particles_in(
-                &self.domain,
-                &self.walls,
-                &self.fluid_regions,
-                self.dx,
-                self.circle_rings(),
-            );
-            let mut walls = geometry::wall_particles(&self.walls, self.dx, &self.domain);
-            if self.free_surface.is_none() {
-                let reached = geometry::walls_reached(
-                    &fluid,
-                    &walls.position,
-                    self.kernel.support(),
-                    &self.domain,
-                );
-                if !reached.iter().all(|r| *r) {
-                    walls = walls.retain(&reached);
-                }
-            }
-            Placement { fluid, walls }
-        })
+        &self.placement.walls
     }
 
     /// Re = U L / nu with the scene's scales.
@@ -999,7 +1008,21 @@ impl Scene {
         {
             sample_times.push(end);
         }
-        let scene = Scene {
+        let placement = Placement::of(
+            &domain,
+            &walls,
+            &fluid_regions,
+            dx,
+            &kernel,
+            free_surface.is_some(),
+        );
+        if placement.fluid.is_empty() {
+            return Err(err(
+                "domain",
+                "no fluid particle fits inside the walls".into(),
+            ));
+        }
+        Ok(Scene {
             name: case.name.clone(),
             description: case.description.clone(),
             density,
@@ -1049,15 +1072,8 @@ impl Scene {
             reference,
             sample_times,
             case,
-            placement: OnceLock::new(),
-        };
-        if scene.fluid_positions().is_empty() {
-            return Err(err(
-                "domain",
-                "no fluid particle fits inside the walls".into(),
-            ));
-        }
-        Ok(scene)
+            placement: Arc::new(placement),
+        })
     }
 }
 
