@@ -3,9 +3,12 @@
 // already holds the fluid against the body force, and the ghosts of dt F would count that
 // wall flux twice. With DENSITY_RELAXATION = alpha > 0 the source also asks for that share
 // of the particle's density error in one step, alpha (C_i - 1) / dt with C_i its Shepard
-// sum over itself, its real neighbours and its ghosts (Asai et al. 2012). CPU twins:
+// sum over itself, its real neighbours and its ghosts (Asai et al. 2012). With ACCUMULATE
+// (a further projection, `solver.projections`) the buffer holds the pressure system's
+// right-hand side, and each fluid row takes V_i rho div_i / dt off it, div that of the
+// velocity the last projection left; the wall rows keep theirs. CPU twins:
 // cpu::stages::divergence, cpu::stages::without_body_force,
-// cpu::stages::density_relaxation.
+// cpu::stages::density_relaxation, cpu::ppe::accumulate_divergence.
 
 @group(0) @binding(0) var<uniform> params: StepParams;
 @group(0) @binding(1) var<storage, read> position: array<vec2<f32>>;
@@ -19,6 +22,7 @@
 
 override WITHOUT_BODY_FORCE: bool = false;
 override DENSITY_RELAXATION: f32 = 0.0;
+override ACCUMULATE: bool = false;
 
 fn v_of(k: u32) -> vec2<f32> {
     let less = WITHOUT_BODY_FORCE && k < params.n_fluid;
@@ -32,7 +36,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
         return;
     }
     if i >= params.n_fluid {
-        divergence[i] = 0.0;
+        if !ACCUMULATE {
+            divergence[i] = 0.0;
+        }
         return;
     }
     let h = params.h;
@@ -67,5 +73,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
     if relax {
         div -= DENSITY_RELAXATION * (shepard - 1.0) / params.dt;
     }
-    divergence[i] = div;
+    if ACCUMULATE {
+        divergence[i] -= volume[i] * params.rho * div / params.dt;
+    } else {
+        divergence[i] = div;
+    }
 }

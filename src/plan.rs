@@ -227,18 +227,16 @@ impl Plan {
         }
         match scene.scheme {
             Scheme::Isph => {
-                add(
-                    Stage::PressureSolve,
-                    Cadence::EveryStep,
+                add(Stage::PressureSolve, Cadence::EveryStep, {
+                    let mut why = "scheme = ISPH".to_string();
                     if scene.density_relaxation > 0.0 {
-                        format!(
-                            "scheme = ISPH, density relaxation {}",
-                            scene.density_relaxation
-                        )
-                    } else {
-                        "scheme = ISPH".into()
-                    },
-                );
+                        why += &format!(", density relaxation {}", scene.density_relaxation);
+                    }
+                    if scene.projections > 1 {
+                        why += &format!(", {} projections", scene.projections);
+                    }
+                    why
+                });
                 add(
                     Stage::Projection,
                     Cadence::EveryStep,

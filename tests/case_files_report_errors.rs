@@ -371,6 +371,8 @@ fn references_and_drives_that_do_not_fit_the_scene() {
             "sph.density_relaxation",
             "[0, 1]",
         ),
+        ("solver.projections=0", "solver.projections", "1 to 8"),
+        ("solver.projections=9", "solver.projections", "1 to 8"),
     ];
     for (set, key, words) in cases {
         let e = refuse(&base(), &[set]);
@@ -390,6 +392,17 @@ fn the_density_relaxation_is_refused_where_it_has_no_meaning() {
     let dam = std::fs::read_to_string(common::repo().join("cases/dam-break.toml")).unwrap();
     let e = refuse(&dam, &["sph.density_relaxation=0.05"]);
     assert_eq!(e.key, "sph.density_relaxation", "{e}");
+    assert!(e.message.contains("free surface"), "{e}");
+}
+
+#[test]
+fn further_projections_are_refused_where_there_is_no_projection_to_repeat() {
+    let e = refuse(&base(), &["sph.scheme=\"wcsph\"", "solver.projections=2"]);
+    assert_eq!(e.key, "solver.projections", "{e}");
+    assert!(e.message.contains("WCSPH"), "{e}");
+    let dam = std::fs::read_to_string(common::repo().join("cases/dam-break.toml")).unwrap();
+    let e = refuse(&dam, &["solver.projections=2"]);
+    assert_eq!(e.key, "solver.projections", "{e}");
     assert!(e.message.contains("free surface"), "{e}");
 }
 

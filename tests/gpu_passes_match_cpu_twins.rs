@@ -1,5 +1,5 @@
 //! Each GPU predictor and kernel-sum pass (`viscous`, `divergence` with and without the
-//! density relaxation, `projection`, `wall_force`, `fringe`) and each reduction
+//! density relaxation and as a further projection's source, `projection`, `wall_force`, `fringe`) and each reduction
 //! (`fringe_force`, `max_speed`, `mean_velocity`) gives what its CPU twin gives on the same disordered input, ghosts and
 //! a body force included, to f32 accuracy; so do the free surface's passes (`free_surface`,
 //! the Dirichlet assembly and its solve, `first_moment`, the renormalised projection and
@@ -12,7 +12,8 @@ use tangent::cpu::CpuSolver;
 use tangent::cpu::ghosts::GhostLists;
 use tangent::cpu::neighbours::NeighbourLists;
 use tangent::cpu::ppe::{
-    PressureSystem, assemble, assemble_into, cholesky_solve_definite, correct_first_moment, pcg,
+    PressureSystem, accumulate_divergence, assemble, assemble_into, cholesky_solve_definite,
+    correct_first_moment, pcg,
 };
 use tangent::cpu::stages::{
     Neighbourhood, ShiftParams, density_relaxation, divergence, free_surface, fringe, fringe_force,
@@ -126,6 +127,54 @@ fn divergence_matches_its_twin() {
 #[test]
 fn divergence_with_density_relaxation_matches_its_twin() {
     divergence_against_its_twin("divergence_with_density_relaxation_matches_its_twin", 0.1);
+}
+
+/// A further projection's source (`solver.projections`): the divergence of the velocity
+/// the first projection left, with the density relaxation, taken into the right-hand side.
+#[test]
+fn accumulated_divergence_matches_its_twin() {
+    let Some(ctx) = common::gpu("accumulated_divergence_matches_its_twin") else {
+        return;
+    };
+    let alpha = 0.1;
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    let nb = Neighbourhood::of(&solver, &nl, &gl);
+    let v_star = viscous(&nb, s.nu(), s.body_force, dt);
+    let mut div = divergence(&nb, &v_star);
+    density_relaxation(&nb, &mut div, alpha, dt);
+    let mut sys = assemble(&nb, &div, dt, s.density, s.body_force);
+    let mut pressure = solver.particles.pressure.clone();
+    assert!(pcg(&sys.matrix, &sys.rhs, &mut pressure, 1e-10, 10_000).converged);
+    let projected = projection(&nb, &v_star, &pressure, s.density, s.body_force, dt, false);
+    let mut again = divergence(&nb, &projected);
+    density_relaxation(&nb, &mut again, alpha, dt);
+    let first = sys.rhs.clone();
+    accumulate_divergence(&mut sys, &nb, &again, dt, s.density);
+
+    let state = GpuState::upload(&ctx, s, &solver.particles, &nl, &gl, dt).unwrap();
+    let scales = Scales::of(s);
+    let rhs_scale = s.density * s.speed_scale * s.speed_scale;
+    state.write_scalar(&ctx, &state.divergence, &first, rhs_scale);
+    state.write_v_star(&ctx, &projected, scales);
+    let pass = Divergence::accumulating(&ctx, s.kernel.kind, alpha);
+    let bind = pass.bind(&ctx, &state);
+    submit(&ctx, |e| pass.record(e, &bind, &state));
+    let gpu = state
+        .read_scalar(&ctx, &state.divergence, rhs_scale)
+        .unwrap();
+    let added = |b: &[f64]| -> Vec<f64> { b.iter().zip(&first).map(|(a, f)| a - f).collect() };
+    let walls_kept = (solver.particles.n_fluid..gpu.len())
+        .all(|i| (gpu[i] - first[i]).abs() <= 1e-6 * first[i].abs().max(1e-30));
+    let worst = relative(
+        &added(&gpu),
+        &added(&sys.rhs),
+        |a, b| (a - b).abs(),
+        f64::abs,
+    );
+    eprintln!("accumulated divergence: worst difference {worst:.2e} of the largest addition");
+    assert!(walls_kept, "the wall rows' right-hand sides changed");
+    assert!(worst < 1e-3, "{worst}");
 }
 
 #[test]

@@ -171,6 +171,24 @@ pub fn assemble(
     assemble_into(nb, div, dt, rho, force, None, None)
 }
 
+/// The source of a further projection (`solver.projections`): the fluid rows' right-hand
+/// sides less V_i rho div_i / dt, div that of the velocity the last projection left, the
+/// wall rows' as they are. The GPU's twin is the divergence shader's `ACCUMULATE` mode.
+pub fn accumulate_divergence(
+    system: &mut PressureSystem,
+    nb: &Neighbourhood,
+    div: &[f64],
+    dt: f64,
+    rho: f64,
+) {
+    let p = nb.particles;
+    system.rhs[..p.n_fluid]
+        .par_iter_mut()
+        .zip(&div[..p.n_fluid])
+        .enumerate()
+        .for_each(|(i, (b, d))| *b -= p.volume(i) * rho * d / dt);
+}
+
 /// [`assemble`] in the memory of an earlier system, `spare`, where there is one. Row i
 /// holds the diagonal and i's neighbours in column order, so the rows' layout is known
 /// from the neighbour lists before any coefficient is computed, and the rows are filled in

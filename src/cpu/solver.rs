@@ -597,6 +597,30 @@ fn pressure_solve(
         s.max_iterations,
         system.singular(),
     );
+    // The system solved again from the pressure so far, its iterations the step's too.
+    let solve_again = |system: &ppe::PressureSystem, pressure: &mut [f64], pcg: &mut PcgReport| {
+        let again = ppe::pcg_solve(
+            &system.matrix,
+            &system.rhs,
+            pressure,
+            preconditioning,
+            s.tolerance,
+            s.max_iterations,
+            system.singular(),
+        );
+        *pcg = PcgReport {
+            iterations: pcg.iterations + again.iterations,
+            ..again
+        };
+    };
+    let finite = |pressure: &[f64]| match pressure.par_iter().position_first(|x| !x.is_finite()) {
+        Some(particle) => Err(StepError::NonFinite {
+            step,
+            particle,
+            stage: "pressure-solve",
+        }),
+        None => Ok(()),
+    };
     // Then the solve again with the gradient of its own answer, which takes the lag out:
     // a lagged gradient feeds surface waves, step after step.
     let mut pcg = pcg;
@@ -605,31 +629,31 @@ fn pressure_solve(
             system.rhs.copy_from_slice(rhs);
             let gradient = stages::renormalised_gradient(nb, &pressure, rho, force);
             ppe::correct_first_moment(&mut system, nb, &gradient, flags);
-            let again = ppe::pcg_solve(
-                &system.matrix,
-                &system.rhs,
-                &mut pressure,
-                preconditioning,
-                s.tolerance,
-                s.max_iterations,
-                system.singular(),
-            );
-            pcg = PcgReport {
-                iterations: pcg.iterations + again.iterations,
-                ..again
-            };
+            solve_again(&system, &mut pressure, &mut pcg);
         }
     }
-    if let Some(particle) = pressure.par_iter().position_first(|x| !x.is_finite()) {
-        return Err(StepError::NonFinite {
-            step,
-            particle,
-            stage: "pressure-solve",
-        });
-    }
+    finite(&pressure)?;
     lap(Stage::PressureSolve.name());
-    let v = stages::projection(nb, v_star, &pressure, rho, force, dt, dirichlet.is_some());
+    let mut v = stages::projection(nb, v_star, &pressure, rho, force, dt, dirichlet.is_some());
     lap(Stage::Projection.name());
+    // Further projections (closed and periodic domains): the Laplacian the solve inverts is
+    // not the divergence of the gradient the projection applies, so v keeps a divergence
+    // of order dt. The increment that takes it out solves the same matrix with v's
+    // source; summed, the pressure solves the first source plus every projected
+    // velocity's, and v* is projected with that sum.
+    for _ in 1..s.projections {
+        let mut div = stages::divergence(nb, &v);
+        if s.density_relaxation > 0.0 {
+            stages::density_relaxation(nb, &mut div, s.density_relaxation, dt);
+        }
+        ppe::accumulate_divergence(&mut system, nb, &div, dt, rho);
+        lap("divergence");
+        solve_again(&system, &mut pressure, &mut pcg);
+        finite(&pressure)?;
+        lap(Stage::PressureSolve.name());
+        v = stages::projection(nb, v_star, &pressure, rho, force, dt, false);
+        lap(Stage::Projection.name());
+    }
     Ok((v, pressure, pcg, coarse_fallback, system))
 }
 

@@ -258,6 +258,27 @@ struct PressurePasses {
     /// The first-moment correction of the surface's rows and the number of solves it
     /// repeats, where the plan has a free surface.
     first_moment: Option<(FirstMoment, u32)>,
+    /// The further projections, where the scene makes more than one.
+    repeats: Option<Repeats>,
+}
+
+/// The projections after a step's first (`solver.projections`): each takes the projected
+/// velocity's divergence into the right-hand side, solves the same matrix again from the
+/// last pressure, and projects v*, which `v_star_kept` holds, with the new pressure.
+struct Repeats {
+    count: u32,
+    accumulate: (Divergence, wgpu::BindGroup),
+    v_star_kept: wgpu::Buffer,
+}
+
+impl Repeats {
+    fn keep(&self, encoder: &mut wgpu::CommandEncoder, st: &GpuState) {
+        encoder.copy_buffer_to_buffer(&st.v_star, 0, &self.v_star_kept, 0, self.v_star_kept.size());
+    }
+
+    fn restore(&self, encoder: &mut wgpu::CommandEncoder, st: &GpuState) {
+        encoder.copy_buffer_to_buffer(&self.v_star_kept, 0, &st.v_star, 0, self.v_star_kept.size());
+    }
 }
 
 impl PressurePasses {
@@ -283,6 +304,23 @@ impl PressurePasses {
         let projection_bind = projection.bind(ctx, state);
         let first_moment =
             free_surface.map(|f| (FirstMoment::new(ctx, kind, state, f), f.corrections));
+        let repeats = match scene.projections {
+            0 | 1 => None,
+            count => {
+                let accumulate = Divergence::accumulating(ctx, kind, scene.density_relaxation);
+                let bind = accumulate.bind(ctx, state);
+                Some(Repeats {
+                    count,
+                    accumulate: (accumulate, bind),
+                    v_star_kept: buffers::plain(
+                        ctx,
+                        "v_star_kept",
+                        state.v_star.size(),
+                        wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                    ),
+                })
+            }
+        };
         Ok(PressurePasses {
             divergence: (divergence, divergence_bind),
             assemble: (assemble, assemble_bind),
@@ -290,6 +328,7 @@ impl PressurePasses {
             multigrid,
             projection: (projection, projection_bind),
             first_moment,
+            repeats,
         })
     }
 }
@@ -599,6 +638,32 @@ impl GpuSolver {
                         };
                     }
                 }
+                // The further projections, timed with the solve: each projects v* with
+                // the pressure of the source summed so far, then adds that velocity's.
+                if let Some(r) = &pp.repeats {
+                    let (projection, bind) = &pp.projection;
+                    let (accumulate, accumulate_bind) = &r.accumulate;
+                    let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+                    r.keep(&mut encoder, st);
+                    projection.record(&mut encoder, bind, st);
+                    accumulate.record(&mut encoder, accumulate_bind, st);
+                    self.ctx.queue.submit([encoder.finish()]);
+                    for k in 1..r.count {
+                        let again = solve()?;
+                        pcg = PcgReport {
+                            iterations: pcg.iterations + again.iterations,
+                            ..again
+                        };
+                        let mut encoder =
+                            self.ctx.device.create_command_encoder(&Default::default());
+                        r.restore(&mut encoder, st);
+                        projection.record(&mut encoder, bind, st);
+                        if k + 1 < r.count {
+                            accumulate.record(&mut encoder, accumulate_bind, st);
+                        }
+                        self.ctx.queue.submit([encoder.finish()]);
+                    }
+                }
                 pcg
             }
             None => PcgReport::NO_SOLVE,
@@ -607,7 +672,10 @@ impl GpuSolver {
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         if let Some(pp) = &ps.pressure {
             mark(&mut encoder, "projection");
-            pp.projection.0.record(&mut encoder, &pp.projection.1, st);
+            // Where there are further projections, the last has been made.
+            if pp.repeats.is_none() {
+                pp.projection.0.record(&mut encoder, &pp.projection.1, st);
+            }
         }
         if let Some(w) = &ps.wcsph {
             mark(&mut encoder, "pressure-force");

@@ -431,6 +431,10 @@ pub struct SolverSection {
     /// The conjugate gradient's preconditioner.
     #[serde(default)]
     pub preconditioner: Preconditioner,
+    /// The projections a step makes: each after the first projects the projected velocity
+    /// again, for the divergence the approximate projection leaves.
+    #[serde(default = "default_projections")]
+    pub projections: u32,
 }
 
 /// What preconditions the pressure solve's conjugate gradient. Both reach the same
@@ -476,6 +480,10 @@ fn default_surface_corrections() -> u32 {
     2
 }
 
+fn default_projections() -> u32 {
+    1
+}
+
 impl Default for SolverSection {
     fn default() -> Self {
         SolverSection {
@@ -485,6 +493,7 @@ impl Default for SolverSection {
             max_lost_particles: 0,
             surface_corrections: default_surface_corrections(),
             preconditioner: Preconditioner::default(),
+            projections: default_projections(),
         }
     }
 }

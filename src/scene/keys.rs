@@ -773,6 +773,14 @@ pub const SECTIONS: &[Section] = &[
                 "",
                 "the conjugate gradient's preconditioner: a multigrid V-cycle on aggregates of 2 x 2 cells, level after level, built every step (both backends), the diagonal (both backends), or the diagonal plus an exact coarse solve on 2 x 2-spacing aggregates (CPU only)",
             ),
+            key(
+                "solver.projections",
+                Integer,
+                "",
+                Value("1"),
+                "1 to 8",
+                "ISPH: the projections a step makes. The pressure solve inverts the SPH Laplacian, not the divergence of the SPH gradient the projection applies, so one projection leaves a divergence of order dt; each further one solves again with the projected velocity's divergence added to the source (the same matrix, warm-started) and projects v* with the summed pressure. Not under a free surface or WCSPH",
+            ),
         ],
     },
     Section {

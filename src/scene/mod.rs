@@ -27,6 +27,9 @@ pub use parse::canonical_key;
 use std::path::Path;
 use std::sync::Arc;
 
+/// The most projections a step may make (`solver.projections`).
+pub const MAX_PROJECTIONS: u32 = 8;
+
 /// The most particles a scene's starting lattice may hold: beyond it the memory for one
 /// step alone runs to tens of gigabytes.
 pub const MAX_PARTICLES: f64 = 5e7;
@@ -136,6 +139,8 @@ pub struct Scene {
     pub time: TimeSpec,
     pub tolerance: f64,
     pub max_iterations: u32,
+    /// The projections a step makes (`solver.projections`).
+    pub projections: u32,
     pub preconditioner: case::Preconditioner,
     /// The blow-up guard's speed, m/s: `solver.blow_up_factor` times the reference speed.
     pub blow_up_speed: f64,
@@ -759,6 +764,31 @@ impl Scene {
             ));
         }
 
+        let projections = case.solver.projections;
+        if !(1..=MAX_PROJECTIONS).contains(&projections) {
+            return Err(err(
+                "solver.projections",
+                format!(
+                    "expected the projections a step makes, 1 to {MAX_PROJECTIONS}, found {projections}"
+                ),
+            ));
+        }
+        // A further projection solves the same system with a larger source: under a free
+        // surface the surface's rows carry the pressure gradient on their right-hand side
+        // as well, which a repeat would have to correct too.
+        if projections > 1 && case.sph.scheme == case::Scheme::Wcsph {
+            return Err(err(
+                "solver.projections",
+                "WCSPH makes no projection: its pressure comes from the equation of state (sph.scheme = \"wcsph\")".into(),
+            ));
+        }
+        if projections > 1 && free_surface.is_some() {
+            return Err(err(
+                "solver.projections",
+                "further projections run in closed and periodic domains only: under a free surface ([[fluid_regions]]) the surface's rows are corrected by solutions of their own (solver.surface_corrections)".into(),
+            ));
+        }
+
         let t = &case.time;
         let end = positive("time.end", t.end)?;
         let cfl = positive("time.cfl", t.cfl)?;
@@ -1059,6 +1089,7 @@ impl Scene {
             },
             tolerance,
             max_iterations: case.solver.max_iterations,
+            projections,
             preconditioner: case.solver.preconditioner,
             blow_up_speed: blow_up_factor * speed_scale,
             free_surface,

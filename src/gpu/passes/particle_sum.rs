@@ -114,8 +114,10 @@ impl Viscous {
 
 /// `shaders/divergence.wgsl`: div v* into `divergence` (of v* less dt F under a free
 /// surface), less the density relaxation's alpha (C_i - 1) / dt where `density_relaxation`
-/// (alpha) is positive. CPU twins: [`crate::cpu::stages::divergence`],
-/// [`crate::cpu::stages::without_body_force`], [`crate::cpu::stages::density_relaxation`].
+/// (alpha) is positive; or, [`Divergence::accumulating`], that source taken into the
+/// pressure system's right-hand side. CPU twins: [`crate::cpu::stages::divergence`],
+/// [`crate::cpu::stages::without_body_force`], [`crate::cpu::stages::density_relaxation`],
+/// [`crate::cpu::ppe::accumulate_divergence`].
 pub struct Divergence(ParticlePass);
 
 impl Divergence {
@@ -125,6 +127,26 @@ impl Divergence {
         free_surface: Option<FreeSurface>,
         density_relaxation: f64,
     ) -> Divergence {
+        Divergence::with(ctx, kernel, free_surface, density_relaxation, false)
+    }
+
+    /// The further projections' source (`ACCUMULATE`): the pressure system's right-hand
+    /// side, in the divergence buffer, less each fluid row's V_i rho div_i / dt.
+    pub fn accumulating(
+        ctx: &GpuContext,
+        kernel: KernelKind,
+        density_relaxation: f64,
+    ) -> Divergence {
+        Divergence::with(ctx, kernel, None, density_relaxation, true)
+    }
+
+    fn with(
+        ctx: &GpuContext,
+        kernel: KernelKind,
+        free_surface: Option<FreeSurface>,
+        density_relaxation: f64,
+        accumulate: bool,
+    ) -> Divergence {
         Divergence(ParticlePass::new(
             ctx,
             "divergence",
@@ -133,6 +155,7 @@ impl Divergence {
             &[
                 ("WITHOUT_BODY_FORCE", flag(free_surface.is_some())),
                 ("DENSITY_RELAXATION", density_relaxation),
+                ("ACCUMULATE", flag(accumulate)),
             ],
         ))
     }
