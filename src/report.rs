@@ -537,14 +537,18 @@ fn resolution_flag(
     Ok(Some(ResolutionFlag::Spacing(spacing)))
 }
 
-/// The `--set` that gives a run's smoothing length where it is not its case's, empty where
-/// it is.
-fn smoothing_flag(case: &Scene, h_over_dx: f64) -> String {
-    let case_h_over_dx = case.kernel.h / case.dx;
-    match (h_over_dx - case_h_over_dx).abs() <= 1e-9 * case_h_over_dx {
-        true => String::new(),
-        false => format!(" --set sph.h_over_dx={}", (h_over_dx * 1e3).round() / 1e3),
+/// The `--set`s that give a run's kernel and smoothing length where they are not its
+/// case's, empty where they are.
+fn kernel_flags(case: &Scene, kernel: &str, h_over_dx: f64) -> String {
+    let mut flags = String::new();
+    if kernel != case.kernel.kind.name() {
+        flags += &format!(" --set sph.kernel={kernel}");
     }
+    let case_h_over_dx = case.kernel.h / case.dx;
+    if (h_over_dx - case_h_over_dx).abs() > 1e-9 * case_h_over_dx {
+        flags += &format!(" --set sph.h_over_dx={}", (h_over_dx * 1e3).round() / 1e3);
+    }
+    flags
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1661,9 +1665,10 @@ fn dam_break(src: &Source) -> Result<String> {
 /// command that made the folder (and, for a run stopped at its checkpoint, the one that
 /// went on from it).
 fn moving_square(src: &Source) -> Result<String> {
-    const COLUMNS: [&str; 15] = [
+    const COLUMNS: [&str; 16] = [
         "Re",
         "D / dx",
+        "kernel",
         "h / dx",
         "particles",
         "backend",
@@ -1706,6 +1711,7 @@ fn moving_square(src: &Source) -> Result<String> {
             let resolution = resolution_flag(&case, &[], &summary, &summary_path)?;
             let scene = Scene::load(&case, &[])?;
             let spacing = num(&summary, &summary_path, "spacing_m")?;
+            let kernel = text(&summary, &summary_path, "kernel")?;
             let h_over_dx = num(&summary, &summary_path, "smoothing_length_m")? / spacing;
             let gpu = summary["backend"]
                 .as_str()
@@ -1715,12 +1721,12 @@ fn moving_square(src: &Source) -> Result<String> {
                 resolution
                     .map(|r| format!(" {}", r.set()))
                     .unwrap_or_default(),
-                smoothing_flag(&scene, h_over_dx),
+                kernel_flags(&scene, kernel, h_over_dx),
                 if gpu { " --backend gpu" } else { "" }
             );
             if flags.as_ref().is_some_and(|f| *f != these) {
                 bail!(
-                    "{}: its runs differ in resolution, smoothing length or backend",
+                    "{}: its runs differ in resolution, kernel, smoothing length or backend",
                     dir.display()
                 );
             }
@@ -1733,6 +1739,7 @@ fn moving_square(src: &Source) -> Result<String> {
             md.rows.push(vec![
                 re.to_string(),
                 format!("{:.0}", scene.length_scale / spacing),
+                kernel.to_string(),
                 sig(h_over_dx, 3),
                 format!("{:.0}", num(&summary, &summary_path, "particles")?),
                 backend_of(&summary),

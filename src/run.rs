@@ -403,6 +403,7 @@ fn summarise(
         adapter: backend.adapter(),
         reynolds: scene.reynolds(),
         spacing_m: scene.dx,
+        kernel: scene.kernel.kind,
         smoothing_length_m: scene.kernel.h,
         plan: crate::plan::Plan::for_scene(&scene)
             .stages

@@ -1,7 +1,8 @@
 //! The GPU MBT ghost pass creates the ghosts of the CPU rule: the same count per fluid
 //! particle, the same mothers, wall particles and shares in the same order, and offsets to
 //! f32 accuracy, on the lattice and on a disordered cavity, and round the convex corners
-//! of a moving square, where the shares follow the shadows' weights.
+//! of a moving square, where the shares follow the shadows' weights. Only an image within
+//! the f32 margin of the support's edge may be the CPU's alone.
 
 mod common;
 
@@ -29,24 +30,69 @@ fn compare(ctx: &tangent::gpu::GpuContext, scene: &tangent::Scene, p: &Particles
     ctx.queue.submit([encoder.finish()]);
     assert_eq!(pass.overflow(ctx).unwrap(), 0);
     let start: Vec<u32> = buffers::read(ctx, &state.ghost_start, p.n_fluid + 1).unwrap();
-    assert_eq!(start, gl.start, "ghost counts per fluid particle");
-    let ghosts: Vec<GpuGhost> = buffers::read(ctx, &state.ghosts, gl.ghosts.len()).unwrap();
+    let ghosts: Vec<GpuGhost> =
+        buffers::read(ctx, &state.ghosts, start[p.n_fluid] as usize).unwrap();
     let l = scene.length_scale;
-    for (k, (g, c)) in ghosts.iter().zip(&gl.ghosts).enumerate() {
-        assert_eq!((g.mother, g.wall), (c.mother, c.wall), "ghost {k}");
-        assert!(
-            (g.share as f64 - c.share).abs() < share,
-            "ghost {k} share {} against {}",
-            g.share,
-            c.share
-        );
-        let offset = DVec2::new(g.offset[0] as f64, g.offset[1] as f64) * l;
-        assert!(
-            (offset - c.offset).length() < 1e-5 * support,
-            "ghost {k} offset"
-        );
+    // The GPU's support test keeps a relative margin of 1e-5 for f32
+    // (shaders/mbt_ghosts.wgsl), the CPU's one of 1e-9 (sph::mbt::MARGIN): an image whose
+    // distance from its receiver falls between the two is the CPU's alone, and its
+    // receiver's shares differ with it.
+    let in_band = |d: f64| d > support * (1.0 - 2e-5) && d < support;
+    let mut apart = 0;
+    for i in 0..p.n_fluid {
+        let gpu = &ghosts[start[i] as usize..start[i + 1] as usize];
+        let cpu = &gl.ghosts[gl.start[i] as usize..gl.start[i + 1] as usize];
+        if gpu.len() != cpu.len() {
+            apart += 1;
+            let pair = |g: &GpuGhost| (g.mother, g.wall);
+            assert!(
+                gpu.iter()
+                    .all(|g| cpu.iter().any(|c| (c.mother, c.wall) == pair(g))),
+                "particle {i}: a GPU ghost the CPU does not make"
+            );
+            for c in cpu
+                .iter()
+                .filter(|c| !gpu.iter().any(|g| pair(g) == (c.mother, c.wall)))
+            {
+                assert!(
+                    in_band(c.offset.length()),
+                    "particle {i}: the CPU's ghost of {} about {} at {} of the support",
+                    c.mother,
+                    c.wall,
+                    c.offset.length() / support
+                );
+            }
+            continue;
+        }
+        for (k, (g, c)) in gpu.iter().zip(cpu).enumerate() {
+            assert_eq!(
+                (g.mother, g.wall),
+                (c.mother, c.wall),
+                "particle {i}, ghost {k}"
+            );
+            assert!(
+                (g.share as f64 - c.share).abs() < share,
+                "particle {i}, ghost {k}: share {} against {}",
+                g.share,
+                c.share
+            );
+            let offset = DVec2::new(g.offset[0] as f64, g.offset[1] as f64) * l;
+            assert!(
+                (offset - c.offset).length() < 1e-5 * support,
+                "particle {i}, ghost {k}: offset"
+            );
+        }
     }
-    eprintln!("{} ghosts equal", gl.ghosts.len());
+    assert!(
+        apart * 100 <= p.n_fluid,
+        "{apart} of {} particles with other ghosts than the CPU's",
+        p.n_fluid
+    );
+    eprintln!(
+        "{} ghosts on the CPU, equal on the GPU but for {apart} particles' images at the \
+         support's edge",
+        gl.ghosts.len()
+    );
 }
 
 #[test]

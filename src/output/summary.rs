@@ -28,6 +28,8 @@ pub struct Summary {
     pub fluid_particles: usize,
     pub wall_particles: usize,
     pub spacing_m: f64,
+    /// The smoothing kernel (`sph.kernel`).
+    pub kernel: crate::sph::kernel::KernelKind,
     /// The kernel's smoothing length h (`sph.h_over_dx` spacings).
     pub smoothing_length_m: f64,
     pub reynolds: f64,

@@ -290,9 +290,6 @@ fn default_sound_speed_factor() -> f64 {
     10.0
 }
 
-fn default_kernel() -> KernelKind {
-    KernelKind::QuinticSpline
-}
 fn one() -> f64 {
     1.0
 }
@@ -323,7 +320,7 @@ pub struct SphSection {
     /// Pa added to the Tait pressure (WCSPH).
     #[serde(default)]
     pub background_pressure: f64,
-    #[serde(default = "default_kernel")]
+    #[serde(default)]
     pub kernel: KernelKind,
     #[serde(default = "one")]
     pub h_over_dx: f64,
@@ -363,7 +360,7 @@ impl Default for SphSection {
             density_diffusion: default_density_diffusion(),
             sound_speed_factor: default_sound_speed_factor(),
             background_pressure: 0.0,
-            kernel: default_kernel(),
+            kernel: KernelKind::default(),
             h_over_dx: 1.0,
             wall_treatment: default_wall_treatment(),
             shifting: default_shifting(),

@@ -16,10 +16,11 @@ use std::f64::consts::PI;
 pub const ETA_OVER_H: f64 = 0.01;
 
 /// The kernel families a scene can name (`[sph] kernel = "..."`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum KernelKind {
     /// Quintic spline of the seed paper, Eq. 1 (support 3h). The default.
+    #[default]
     QuinticSpline,
     /// Cubic spline (support 2h).
     CubicSpline,

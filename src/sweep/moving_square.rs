@@ -280,11 +280,16 @@ pub fn format_table(rows: &[MovingSquareRow]) -> String {
     let mut s = String::from(
         "   Re  |dC_D|/C_D (2-8 s)  C_D,p peak  reference  steps  crossings  wall (s)  status\n",
     );
+    // A run that ends before t = 2 s has no drag error over 2-8 s: "-" rather than NaN.
+    let cell = |x: f64| match x.is_finite() {
+        true => format!("{x:.3}"),
+        false => "-".to_string(),
+    };
     for r in rows {
         s += &format!(
-            "{:>5} {:>18.3} {:>11.3} {:>10.3} {:>6} {:>10} {:>9.0}  {}\n",
+            "{:>5} {:>18} {:>11.3} {:>10.3} {:>6} {:>10} {:>9.0}  {}\n",
             r.reynolds,
-            r.drag_error_2_to_8,
+            cell(r.drag_error_2_to_8),
             r.pressure_peak,
             r.pressure_peak_reference,
             r.steps,
