@@ -39,6 +39,9 @@ pub trait Backend {
     /// The x-force the flow drive and the fringe put into the fluid in the last step, N/m,
     /// where the plan has a drive.
     fn forcing(&self) -> Option<f64>;
+    /// The x-force the shifting's velocity correction put into the fluid in the last step,
+    /// N/m, where the plan has a drive.
+    fn shifting_force(&self) -> Option<f64>;
     /// What a checkpoint holds of the backend.
     fn solver_state(&mut self) -> Result<SolverState, StepError> {
         Ok(SolverState {
@@ -83,6 +86,9 @@ impl Backend for CpuSolver {
     }
     fn forcing(&self) -> Option<f64> {
         self.forcing
+    }
+    fn shifting_force(&self) -> Option<f64> {
+        self.shifting_force
     }
 }
 
@@ -129,6 +135,9 @@ impl Backend for crate::gpu::solver::GpuSolver {
     }
     fn forcing(&self) -> Option<f64> {
         self.forcing
+    }
+    fn shifting_force(&self) -> Option<f64> {
+        self.shifting_force
     }
 }
 

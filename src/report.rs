@@ -1440,6 +1440,7 @@ fn cylinder_cells(run: &CylinderRun) -> Vec<String> {
         format!("{:.3}", r.wake_length_over_d),
         literature(&r.wake_length_literature),
         fixed(windowed.then_some(r.drag_coefficient), 3),
+        fixed(opt(s, "cylinder.drag_coefficient_shifting"), 3),
         format!("{:.3}", r.drag_coefficient_last_step),
         format!("{:.3}", r.drag_coefficient_surface),
         literature(&r.drag_coefficient_literature),
@@ -1453,10 +1454,11 @@ fn cylinder_cells(run: &CylinderRun) -> Vec<String> {
     ]
 }
 
-const CYLINDER_COLUMNS: [&str; 13] = [
+const CYLINDER_COLUMNS: [&str; 14] = [
     "L/D",
     "literature L/D",
     "C_D (window)",
+    "C_D (shifting)",
     "C_D (last step)",
     "C_D (surface)",
     "literature C_D",

@@ -9,7 +9,7 @@ use glam::DVec2;
 use tangent::Scene;
 use tangent::cpu::CpuSolver;
 use tangent::cpu::stages::Neighbourhood;
-use tangent::validate::cylinder::analyse;
+use tangent::validate::cylinder::{WindowMeans, analyse};
 use tangent::validate::sample::sample_velocity;
 
 /// The cylinder case with `particles` across H (wall rows included).
@@ -66,17 +66,19 @@ fn the_wake_is_symmetric_about_the_centre_line() {
     // The pressure solve's residual (1e-6) is not mirror-symmetric: measured 3.0e-4 U.
     assert!(worst < 5e-4 * u, "asymmetry {worst} m/s");
     // The run's own measure of it: the mean cross-flow over the near wake.
-    let c = analyse(
-        &solver.particles,
-        &scene,
-        center,
-        0.04,
-        solver.force,
-        None,
-        None,
-    )
-    .unwrap();
-    let cross = c.wake_cross_flow_over_u;
+    let cross_flow = |p: &tangent::Particles| {
+        analyse(
+            p,
+            &scene,
+            center,
+            0.04,
+            solver.force,
+            WindowMeans::default(),
+        )
+        .unwrap()
+        .wake_cross_flow_over_u
+    };
+    let cross = cross_flow(&solver.particles);
     eprintln!("wake cross-flow {cross:.2e} U");
     assert!(cross.abs() < 2e-4, "{cross}");
     // And it sees a wake pushed to one side: v_y = 1 % of the mean velocity on the
@@ -88,8 +90,7 @@ fn the_wake_is_symmetric_about_the_centre_line() {
             pushed.velocity[i].y += 0.01 * mean;
         }
     }
-    let c = analyse(&pushed, &scene, center, 0.04, solver.force, None, None).unwrap();
-    let cross = c.wake_cross_flow_over_u;
+    let cross = cross_flow(&pushed);
     eprintln!("pushed: wake cross-flow {cross:.2e} U");
     assert!(cross > 2e-3, "{cross}");
 }

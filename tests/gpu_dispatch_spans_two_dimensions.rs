@@ -50,6 +50,11 @@ fn spread_equals_unspread(scene: &Scene, steps: usize) {
     }
     assert_eq!(plain.force, spread.force, "{}: the body force", scene.name);
     assert_eq!(plain.forcing, spread.forcing, "{}: the forcing", scene.name);
+    assert_eq!(
+        plain.shifting_force, spread.shifting_force,
+        "{}: the shifting force",
+        scene.name
+    );
     let p = plain.download().unwrap().clone();
     let q = spread.download().unwrap();
     assert_eq!(p.position, q.position, "{}: positions", scene.name);

@@ -1,6 +1,6 @@
 //! Each GPU predictor and kernel-sum pass (`viscous`, `divergence` with and without the
 //! density relaxation and as a further projection's source, `projection`, `wall_force`, `fringe`) and each reduction
-//! (`fringe_force`, `max_speed`, `mean_velocity`) gives what its CPU twin gives on the same disordered input, ghosts and
+//! (`fringe_force`, `shifting_force`, `max_speed`, `mean_velocity`) gives what its CPU twin gives on the same disordered input, ghosts and
 //! a body force included, to f32 accuracy, and so does `shifting` under its tensile
 //! correction; so do the free surface's passes (`free_surface`,
 //! the Dirichlet assembly and its solve, `first_moment`, the renormalised projection and
@@ -18,13 +18,15 @@ use tangent::cpu::ppe::{
 };
 use tangent::cpu::stages::{
     Neighbourhood, ShiftParams, density_relaxation, divergence, free_surface, fringe, fringe_force,
-    projection, renormalised_gradient, shifting, viscous, wall_force, without_body_force,
+    projection, renormalised_gradient, shifting, shifting_force, viscous, wall_force,
+    without_body_force,
 };
 use tangent::gpu::GpuContext;
 use tangent::gpu::buffers;
 use tangent::gpu::passes::{
     Divergence, FirstMoment, FreeSurfacePass, FringeForce, FringePass, MaxSpeed, MeanVelocity,
-    Multigrid, Pcg, PcgLimits, PpeAssemble, Projection, Shifting, Viscous, WallForcePass,
+    Multigrid, Pcg, PcgLimits, PpeAssemble, Projection, Shifting, ShiftingForce, Viscous,
+    WallForcePass,
 };
 use tangent::gpu::state::{GpuState, Scales};
 use tangent::sph::fringe::Fringe;
@@ -313,6 +315,81 @@ fn fringe_force_matches_its_twin() {
     assert!(worst < 1e-4, "{worst}");
 }
 
+/// The CPU's shifting of the seeded state's velocity as v*: (shift, shifted velocity).
+fn shift_on_host(
+    solver: &CpuSolver,
+    nl: &NeighbourLists,
+    gl: &GhostLists,
+    dt: f64,
+    params: ShiftParams,
+) -> (Vec<DVec2>, Vec<DVec2>) {
+    let nb = Neighbourhood::of(solver, nl, gl);
+    let mut shifted = solver.particles.velocity.clone();
+    let max_speed = shifted.iter().fold(0.0f64, |m, x| m.max(x.length()));
+    let shift = shifting(&nb, &mut shifted, &[], params, max_speed, dt);
+    (shift, shifted)
+}
+
+/// The device's shifting of `v` as v* in the seeded state: its inputs and outputs stay in
+/// the state's buffers.
+fn shift_on_device(
+    ctx: &GpuContext,
+    solver: &CpuSolver,
+    nl: &NeighbourLists,
+    gl: &GhostLists,
+    dt: f64,
+    params: ShiftParams,
+    v: &[DVec2],
+) -> (GpuState, Scales) {
+    let s = &solver.scene;
+    let state = GpuState::upload(ctx, s, &solver.particles, nl, gl, dt).unwrap();
+    let scales = Scales::of(s);
+    state.write_v_star(ctx, v, scales);
+    let speed = MaxSpeed::new(ctx, &state.v_star, state.n_total).unwrap();
+    let pass = Shifting::new(
+        ctx,
+        s.kernel.kind,
+        &state,
+        params,
+        scales.length,
+        speed.result(),
+    );
+    submit(ctx, |e| {
+        speed.record(e);
+        pass.record(e, &state);
+    });
+    (state, scales)
+}
+
+#[test]
+fn shifting_force_matches_its_twin() {
+    let Some(ctx) = common::gpu("shifting_force_matches_its_twin") else {
+        return;
+    };
+    let (solver, nl, gl, dt) = seeded();
+    let s = &solver.scene;
+    let p = &solver.particles;
+    let params = ShiftParams::of(s);
+    assert!(params.velocity_correction);
+    let v = p.velocity.clone();
+    let (_, shifted) = shift_on_host(&solver, &nl, &gl, dt, params);
+    let cpu = shifting_force(p, &v, &shifted, dt);
+    // The scale of the sum's terms, so that a cancelling sum is not held to its own size.
+    let terms: f64 = (0..p.n_fluid)
+        .map(|i| (p.mass[i] * (shifted[i] - v[i]).x).abs())
+        .sum::<f64>()
+        / dt;
+    assert!(cpu.abs() > 1e-3 * terms, "{cpu} of {terms}");
+    let (state, scales) = shift_on_device(&ctx, &solver, &nl, &gl, dt, params, &v);
+    let force = ShiftingForce::new(&ctx, &state).unwrap();
+    submit(&ctx, |e| force.record(e));
+    let device: Vec<f32> = buffers::read(&ctx, force.result(), 1).unwrap();
+    let gpu = ShiftingForce::si(device[0], s.density, scales, dt);
+    let worst = (gpu - cpu).abs() / terms;
+    eprintln!("shifting force: cpu {cpu:.6e}, gpu {gpu:.6e} N/m, {worst:.2e} of the terms");
+    assert!(worst < 1e-4, "{worst}");
+}
+
 #[test]
 fn shifting_with_the_tensile_correction_matches_its_twin() {
     let Some(ctx) = common::gpu("shifting_with_the_tensile_correction_matches_its_twin") else {
@@ -321,7 +398,6 @@ fn shifting_with_the_tensile_correction_matches_its_twin() {
     let (solver, nl, gl, dt) = seeded();
     let s = &solver.scene;
     let p = &solver.particles;
-    let nb = Neighbourhood::of(&solver, &nl, &gl);
     let plain = ShiftParams::of(s);
     assert_eq!(plain.tensile_correction, 0.0);
     let params = ShiftParams {
@@ -329,31 +405,10 @@ fn shifting_with_the_tensile_correction_matches_its_twin() {
         ..plain
     };
     let v = p.velocity.clone();
-    let max_speed = v.iter().fold(0.0f64, |m, x| m.max(x.length()));
-    let cpu_shift = |params| {
-        let mut shifted = v.clone();
-        let shift = shifting(&nb, &mut shifted, &[], params, max_speed, dt);
-        (shift, shifted)
-    };
-    let (shift, shifted) = cpu_shift(params);
-    let (plain_shift, _) = cpu_shift(plain);
+    let (shift, shifted) = shift_on_host(&solver, &nl, &gl, dt, params);
+    let (plain_shift, _) = shift_on_host(&solver, &nl, &gl, dt, plain);
 
-    let state = GpuState::upload(&ctx, s, p, &nl, &gl, dt).unwrap();
-    let scales = Scales::of(s);
-    state.write_v_star(&ctx, &v, scales);
-    let speed = MaxSpeed::new(&ctx, &state.v_star, state.n_total).unwrap();
-    let pass = Shifting::new(
-        &ctx,
-        s.kernel.kind,
-        &state,
-        params,
-        scales.length,
-        speed.result(),
-    );
-    submit(&ctx, |e| {
-        speed.record(e);
-        pass.record(e, &state);
-    });
+    let (state, scales) = shift_on_device(&ctx, &solver, &nl, &gl, dt, params, &v);
     let n = p.n_fluid;
     let device_shift = read_shift(&ctx, &state, n, scales);
     let distance = |a: DVec2, b: DVec2| (a - b).length();

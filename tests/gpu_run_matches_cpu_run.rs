@@ -1,6 +1,7 @@
 //! The GPU stepper (f32, every stage on the device) follows the CPU reference (f64): from
 //! the same state, five steps agree to f32 round-off, in the cavity, in the driven
-//! cylinder flow with its fringe region and in the collapsing dam-break column; a whole coarse cavity run of 300
+//! cylinder flow with its fringe region (the shifting's share of the drag balance too) and in
+//! the collapsing dam-break column; a whole coarse cavity run of 300
 //! steps from rest gives the same steps and times and errors against Ghia within 0.005 of
 //! each other. (Particle by particle the two runs part by about 1 % of the lid speed over
 //! 300 steps: f32 round-off breaks the symmetry of the initial lattice sooner than f64
@@ -92,15 +93,24 @@ fn five_cylinder_steps_with_drive_and_fringe_agree() {
     let state = cpu.solver_state().unwrap();
     assert!(state.drive_integral.is_some());
     let mut gpu = GpuSolver::resume(scene.clone(), state, &AdapterChoice::Best).unwrap();
+    // The shifting's x-force on the fluid (the drag balance's share), worst over the
+    // steps, relative to the CPU's.
+    let mut shifting: f64 = 0.0;
     for _ in 0..5 {
         let (c, g) = (cpu.step().unwrap(), gpu.step().unwrap());
         assert!((c.dt / g.dt - 1.0).abs() < 1e-6, "dt {} vs {}", c.dt, g.dt);
+        let (c, g) = (cpu.shifting_force.unwrap(), gpu.shifting_force.unwrap());
+        assert!(c != 0.0);
+        shifting = shifting.max((g / c - 1.0).abs());
     }
     let p = gpu.download().unwrap();
     let dv = largest_velocity_difference(p, &cpu.particles) / scene.speed_scale;
     let force = (gpu.force.x / cpu.force.x - 1.0).abs();
-    eprintln!("five cylinder steps: max |dv| {dv:.1e} U, body force {force:.1e} apart");
+    eprintln!(
+        "five cylinder steps: max |dv| {dv:.1e} U, body force {force:.1e} apart, shifting force {shifting:.1e}"
+    );
     assert!(dv < 1e-4 && force < 1e-4, "dv {dv}, force {force}");
+    assert!(shifting < 2e-3, "shifting force {shifting}");
 }
 
 #[test]

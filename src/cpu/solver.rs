@@ -86,6 +86,10 @@ pub struct CpuSolver {
     /// The x-force the flow drive and the fringe put into the fluid in the last step, N/m,
     /// where the plan has a drive: the drag's momentum balance.
     pub forcing: Option<f64>,
+    /// The x-force the shifting's velocity correction put into the fluid in the last step,
+    /// N/m, where the plan has a drive (zero where the plan shifts without the correction,
+    /// or does not shift): the drag's momentum balance counts it apart.
+    pub shifting_force: Option<f64>,
     /// The fluid's mass, kg/m: constant, as no particle is added or removed once the run
     /// has started.
     fluid_mass: f64,
@@ -153,6 +157,7 @@ impl CpuSolver {
             drive: scene_drive,
             force: scene_force,
             forcing: None,
+            shifting_force: None,
             fluid_mass,
             clock: None,
             spare_lists: None,
@@ -428,8 +433,13 @@ impl CpuSolver {
                 "pressure-force"
             },
         )?;
+        let mut shifting_force = self.drive.map(|_| 0.0);
         let shift = if self.plan.has(Stage::Shifting) {
             let max_speed = max_speed(&v);
+            // The velocity before the correction, only where the balance needs it.
+            let before = shifting_force
+                .filter(|_| s.shifting_velocity_correction)
+                .map(|_| v.clone());
             let shift = stages::shifting(
                 &nb,
                 &mut v,
@@ -438,6 +448,9 @@ impl CpuSolver {
                 max_speed,
                 dt,
             );
+            if let Some(before) = before {
+                shifting_force = Some(stages::shifting_force(&self.particles, &before, &v, dt));
+            }
             lap(Stage::Shifting.name());
             shift
         } else {
@@ -472,6 +485,7 @@ impl CpuSolver {
         self.time += dt;
         self.steps = step;
         self.forcing = forcing;
+        self.shifting_force = shifting_force;
         lap(Stage::Advection.name());
         let swept = match &self.wall_motion {
             Some(m) => {

@@ -276,6 +276,18 @@ pub fn fringe_force(p: &Particles, fringe: Fringe) -> f64 {
         .sum()
 }
 
+/// The x-force the shifting's velocity correction puts into the fluid, the x-momentum it
+/// changes over the step, sum m (v_after - v_before)_x / dt, N/m: v += (grad v) dr carries
+/// each particle's velocity to where it is shifted, which conserves no momentum, and the
+/// drag's momentum balance counts what it adds or takes (it is no force of the walls).
+/// CPU twin of `shaders/shifting_force.wgsl`.
+pub fn shifting_force(p: &Particles, before: &[DVec2], after: &[DVec2], dt: f64) -> f64 {
+    (0..p.n_fluid)
+        .map(|i| p.mass[i] * (after[i] - before[i]).x)
+        .sum::<f64>()
+        / dt
+}
+
 /// div v at every fluid particle (zero at wall particles).
 pub fn divergence(nb: &Neighbourhood, v: &[DVec2]) -> Vec<f64> {
     let p = nb.particles;

@@ -9,8 +9,8 @@ use super::context::{AdapterChoice, GpuContext, GpuError};
 use super::passes::{
     Advection, Continuity, Divergence, EquationOfState, FirstMoment, FreeSurfacePass, FringeForce,
     FringePass, MaxSpeed, MbtGhosts, MeanVelocity, Multigrid, NeighbourSearch, Pcg, PcgBuffers,
-    PcgLimits, PpeAssemble, PressureForce, Projection, Reorder, Shifting, Viscous, WallForcePass,
-    WallMotionPass, WcsphConstants,
+    PcgLimits, PpeAssemble, PressureForce, Projection, Reorder, Shifting, ShiftingForce, Viscous,
+    WallForcePass, WallMotionPass, WcsphConstants,
 };
 use super::state::{GpuState, Scales, Snapshot};
 use super::timing::{PROFILE_EVERY, StageClock};
@@ -97,6 +97,9 @@ pub struct GpuSolver {
     /// The x-force the flow drive and the fringe put into the fluid in the last step, N/m,
     /// where the plan has a drive.
     pub forcing: Option<f64>,
+    /// The x-force the shifting's velocity correction put into the fluid in the last step,
+    /// N/m, where the plan has a drive.
+    pub shifting_force: Option<f64>,
     status: wgpu::Buffer,
     /// The state before the current step, restored when the step fails.
     snapshot: Snapshot,
@@ -136,6 +139,9 @@ struct Passes {
     wcsph: Option<WcsphPasses>,
     speed_projected: MaxSpeed,
     shifting: Option<Shifting>,
+    /// The shifting's velocity correction's x-force, where the plan has a drive and the
+    /// correction (the drag's momentum balance).
+    shifting_force: Option<ShiftingForce>,
     advection: Advection,
     speed_new: MaxSpeed,
     /// The fluid's mean velocity, the flow drive's input, where the plan has a drive.
@@ -211,6 +217,11 @@ impl Passes {
             Some(f) => Some(FringeForce::new(ctx, state, f, scales)?),
             None => None,
         };
+        let shifting_force =
+            match has_drive && shifting.is_some() && scene.shifting_velocity_correction {
+                true => Some(ShiftingForce::new(ctx, state)?),
+                false => None,
+            };
         let wall_motion = match WallMotion::for_scene(scene, state.n_fluid as usize)
             .filter(|_| plan.has(Stage::WallMotion))
         {
@@ -237,6 +248,7 @@ impl Passes {
             wcsph,
             speed_projected,
             shifting,
+            shifting_force,
             advection,
             speed_new,
             mean,
@@ -387,7 +399,7 @@ impl GpuSolver {
         };
         let passes = Passes::new(&ctx, &scene, &plan, &state, scales, wcsph)?;
         let stages = clock_stages(wcsph.is_some(), plan.has_free_surface());
-        let status = buffers::storage(&ctx, "status", &[0u32; 8], wgpu::BufferUsages::empty())?;
+        let status = buffers::storage(&ctx, "status", &[0u32; 9], wgpu::BufferUsages::empty())?;
         let snapshot = Snapshot::new(&ctx, &state);
         let drive = scene.drive.filter(|_| plan.has(Stage::FlowDrive));
         let fluid_mass = host.fluid_mass();
@@ -411,6 +423,7 @@ impl GpuSolver {
             force,
             fluid_mass,
             forcing: None,
+            shifting_force: None,
             status,
             snapshot,
             host,
@@ -685,6 +698,9 @@ impl GpuSolver {
             Some(shifting) => {
                 ps.speed_projected.record(&mut encoder);
                 shifting.record(&mut encoder, st);
+                if let Some(f) = &ps.shifting_force {
+                    f.record(&mut encoder);
+                }
             }
             None => {
                 encoder.copy_buffer_to_buffer(
@@ -725,9 +741,12 @@ impl GpuSolver {
         if let Some(f) = &ps.fringe_force {
             encoder.copy_buffer_to_buffer(f.result(), 0, &self.status, 28, 4);
         }
+        if let Some(f) = &ps.shifting_force {
+            encoder.copy_buffer_to_buffer(f.result(), 0, &self.status, 32, 4);
+        }
         self.ctx.queue.submit([encoder.finish()]);
         let status: Vec<u32> =
-            buffers::read(&self.ctx, &self.status, 8).map_err(|e| gpu_error(step, e))?;
+            buffers::read(&self.ctx, &self.status, 9).map_err(|e| gpu_error(step, e))?;
         if self.drive.is_some() {
             let sum = |k: usize| f32::from_bits(status[k]) as f64;
             self.mean_velocity = sum(4) / sum(6).max(f64::MIN_POSITIVE) * self.scales.speed;
@@ -785,6 +804,16 @@ impl GpuSolver {
                 FringeForce::si(f32::from_bits(status[7]), self.scene.density, self.scales)
             });
             force.x * self.fluid_mass + fringe
+        });
+        self.shifting_force = self.drive.as_ref().map(|_| {
+            self.passes.shifting_force.as_ref().map_or(0.0, |_| {
+                ShiftingForce::si(
+                    f32::from_bits(status[8]),
+                    self.scene.density,
+                    self.scales,
+                    dt,
+                )
+            })
         });
         let crossings = status[1] - self.crossings_seen;
         self.crossings_seen = status[1];

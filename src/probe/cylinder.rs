@@ -76,13 +76,15 @@ impl Probe for Cylinder {
         if self.state.drag_window.start.is_none() {
             let momentum = run.backend.particles()?.momentum().x;
             self.state.drag_window.start = Some((run.backend.time(), momentum));
+            self.state.drag_window.counts_shifting = true;
         }
         Ok(())
     }
 
     fn after_step(&mut self, run: &mut Probing, step: &StepReport) -> Result<(), ProbeError> {
         if let Some(f) = run.backend.forcing() {
-            self.state.drag_window.add(f, step.dt);
+            let shifting = run.backend.shifting_force().unwrap_or(0.0);
+            self.state.drag_window.add(f, shifting, step.dt);
         }
         if run.scene.time.steady_tolerance.is_some()
             && run.backend.time() >= self.state.surface_window.next
@@ -136,8 +138,11 @@ impl Probe for Cylinder {
             self.center,
             self.diameter,
             force,
-            self.state.drag_window.last,
-            self.state.surface_window.last,
+            cylinder::WindowMeans {
+                drag: self.state.drag_window.last,
+                shifting: self.state.drag_window.last_shifting,
+                surface: self.state.surface_window.last,
+            },
         )?;
         write_outputs(run.out, run.scene, p, &c)?;
         summary.re_d = Some(c.re_d);
@@ -161,7 +166,10 @@ impl Probe for Cylinder {
 /// balance, M dU_b/dt = F_drive + F_fringe - drag: the impulse the drive and the fringe
 /// put in over the window, less the change in the fluid's momentum, over the window's
 /// length. Exact for any window, where the last step's forcing alone swings with the
-/// drive's correction of U_b.
+/// drive's correction of U_b. The drag so balanced holds the momentum the shifting's
+/// velocity correction takes besides the walls' force; the window keeps that apart
+/// (F_shift, [`crate::cpu::stages::shifting_force`]), so that drag + F_shift is the
+/// walls' force alone.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct DragWindow {
     /// The window's start: (time, s; the fluid's x-momentum, kg/s per m).
@@ -170,6 +178,17 @@ pub struct DragWindow {
     pub impulse: f64,
     /// The last complete window: (start, end, s; mean drag, N/m).
     pub last: Option<(f64, f64, f64)>,
+    /// The shifting's impulse since the start, N s/m (absent from checkpoints written
+    /// before it: such a run's window counts it from where it resumes).
+    #[serde(default)]
+    pub shifting: f64,
+    /// The shifting's mean x-force on the fluid over the last complete window, N/m (absent
+    /// where the window started in a run that did not count it).
+    #[serde(default)]
+    pub last_shifting: Option<f64>,
+    /// Whether the shifting has been counted since the window's start.
+    #[serde(default)]
+    pub counts_shifting: bool,
 }
 
 /// How many times the surface force is sampled over a steady-state window: the
@@ -212,8 +231,9 @@ impl SurfaceWindow {
 }
 
 impl DragWindow {
-    fn add(&mut self, forcing: f64, dt: f64) {
+    fn add(&mut self, forcing: f64, shifting: f64, dt: f64) {
         self.impulse += forcing * dt;
+        self.shifting += shifting * dt;
     }
 
     /// Closes the window at time `t` with the fluid's momentum `momentum` and opens the
@@ -223,9 +243,12 @@ impl DragWindow {
             && t > t0
         {
             self.last = Some((t0, t, (self.impulse - (momentum - m0)) / (t - t0)));
+            self.last_shifting = self.counts_shifting.then(|| self.shifting / (t - t0));
         }
         self.start = Some((t, momentum));
         self.impulse = 0.0;
+        self.shifting = 0.0;
+        self.counts_shifting = true;
     }
 }
 
@@ -289,26 +312,50 @@ mod tests {
 
     #[test]
     fn the_drag_window_closes_the_momentum_balance_under_a_swinging_forcing() {
-        // M dU/dt = F(t) - D with F swinging by 50 % about D: the window's mean is D
-        // whatever the window, where any one step's F is off by up to half of it.
+        // M dU/dt = F(t) - D + S(t) with F swinging by 50 % about D and the shifting's S
+        // taking a swinging tenth of it: the window's mean is D - mean S whatever the
+        // window, where any one step's F is off by up to half of it, and the window keeps
+        // mean S apart, so that the walls' D is the two together.
         let (mass, drag, dt) = (3.0, 2.0, 1e-3);
         let forcing = |t: f64| drag * (1.0 + 0.5 * (7.0 * t).sin());
+        let shifting = |t: f64| -0.1 * drag * (1.0 + 0.5 * (3.0 * t).cos());
         let (mut t, mut u) = (0.0, 0.4);
         let mut w = DragWindow::default();
         w.close(t, mass * u);
+        let mut impulse = 0.0;
         for _ in 0..2345 {
-            let f = forcing(t);
-            w.add(f, dt);
-            u += dt * (f - drag) / mass;
+            let (f, s) = (forcing(t), shifting(t));
+            w.add(f, s, dt);
+            impulse += s * dt;
+            u += dt * (f - drag + s) / mass;
             t += dt;
         }
         w.close(t, mass * u);
         let (t0, t1, mean) = w.last.expect("a closed window");
         assert_eq!((t0, t1), (0.0, t));
-        assert!((mean - drag).abs() < 1e-12 * drag, "{mean}");
+        let mean_shifting = w.last_shifting.expect("counted from the start");
+        assert!((mean_shifting - impulse / t).abs() < 1e-12 * drag);
+        assert!((mean + mean_shifting - drag).abs() < 1e-12 * drag, "{mean}");
+        assert!(mean_shifting < -0.1 * drag, "{mean_shifting}");
         assert!((forcing(t) - drag).abs() > 0.1 * drag);
         // The next window starts where this one ended, with nothing carried over.
         assert_eq!(w.start, Some((t, mass * u)));
-        assert_eq!(w.impulse, 0.0);
+        assert_eq!((w.impulse, w.shifting), (0.0, 0.0));
+    }
+
+    #[test]
+    fn a_window_resumed_from_before_the_shifting_was_counted_has_no_shifting_share() {
+        // As a checkpoint written before the window counted the shifting restores it.
+        let mut w = DragWindow {
+            start: Some((0.0, 1.0)),
+            ..DragWindow::default()
+        };
+        w.add(2.0, -0.5, 1.0);
+        w.close(1.0, 1.5);
+        assert_eq!(w.last, Some((0.0, 1.0, 1.5)));
+        assert_eq!(w.last_shifting, None);
+        w.add(2.0, -0.5, 1.0);
+        w.close(2.0, 2.0);
+        assert_eq!(w.last_shifting, Some(-0.5));
     }
 }

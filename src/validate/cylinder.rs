@@ -27,7 +27,9 @@ pub struct CylinderResult {
     pub wake_length_over_d: f64,
     /// 2 F_x / (rho U^2 D) from the momentum balance over the last steady-state window
     /// (the run's [`crate::probe::cylinder::DragWindow`]; the free-slip walls take no force along x),
-    /// or over the last step where the run closed no window. The drag to trust.
+    /// or over the last step where the run closed no window. It holds, besides the walls'
+    /// force, the momentum the shifting's velocity correction takes from the fluid
+    /// ([`Self::drag_coefficient_shifting`]).
     pub drag_coefficient: f64,
     /// The window it is averaged over, s (absent: the last step's).
     pub drag_window_s: Option<[f64; 2]>,
@@ -37,6 +39,12 @@ pub struct CylinderResult {
     pub drag_coefficient_last_step: f64,
     /// The fringe region's share of the last step's.
     pub drag_coefficient_fringe: f64,
+    /// The share of the window's drag that is the momentum the shifting's velocity
+    /// correction takes from the fluid, -F_shift over 0.5 rho U^2 D: no force of the walls,
+    /// so that `drag_coefficient - drag_coefficient_shifting` is the walls' drag alone,
+    /// which the surface force checks (absent where the run closed no window that
+    /// counted it).
+    pub drag_coefficient_shifting: Option<f64>,
     /// The same from the fluid's pressure and viscous forces on the cylinder's wall
     /// particles and ghosts ([`crate::cpu::forces`]), and those two parts: their mean over
     /// the window's samples ([`crate::probe::cylinder::SurfaceWindow`]) where the run
@@ -56,19 +64,33 @@ pub struct CylinderResult {
     pub wake_line: Vec<[f64; 3]>,
 }
 
-/// Analyses a state of a cylinder scene under body force `force`, with the mean drag over
-/// a window (start, end, s; N/m) and the surface force's mean x-force over it
-/// (pressure, viscous; N/m) where the run has them; fails only where the state's
-/// neighbour lists overflow.
+/// What a run measured over its last steady-state window, where it closed one.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WindowMeans {
+    /// The momentum balance's mean drag: (start, end, s; N/m).
+    pub drag: Option<(f64, f64, f64)>,
+    /// The shifting's mean x-force on the fluid over it, N/m.
+    pub shifting: Option<f64>,
+    /// The surface force's mean x-force over it (pressure, viscous), N/m.
+    pub surface: Option<[f64; 2]>,
+}
+
+/// Analyses a state of a cylinder scene under body force `force`, with the means over
+/// the run's last window where it has them; fails only where the state's neighbour lists
+/// overflow.
 pub fn analyse(
     p: &Particles,
     scene: &Scene,
     center: DVec2,
     diameter: f64,
     force: DVec2,
-    window: Option<(f64, f64, f64)>,
-    surface_window: Option<[f64; 2]>,
+    means: WindowMeans,
 ) -> Result<CylinderResult, StepError> {
+    let WindowMeans {
+        drag: window,
+        shifting,
+        surface: surface_window,
+    } = means;
     let rho = scene.density;
     let u = p.mean_velocity().x;
     let nu = scene.nu();
@@ -102,6 +124,7 @@ pub fn analyse(
         drag_window_s: window.map(|(t0, t1, _)| [t0, t1]),
         drag_coefficient_last_step: last_step,
         drag_coefficient_fringe: fringe_force / q,
+        drag_coefficient_shifting: shifting.filter(|_| window.is_some()).map(|f| -f / q),
         drag_coefficient_surface: (pressure_force + viscous_force) / q,
         drag_coefficient_pressure: pressure_force / q,
         drag_coefficient_viscous: viscous_force / q,

@@ -260,6 +260,9 @@ impl<F: FnMut(u64, &mut tangent::cpu::StepReport)> tangent::run::Backend for Tap
     fn forcing(&self) -> Option<f64> {
         self.inner.forcing()
     }
+    fn shifting_force(&self) -> Option<f64> {
+        self.inner.shifting_force()
+    }
     fn solver_state(
         &mut self,
     ) -> Result<tangent::output::checkpoint::SolverState, tangent::cpu::StepError> {

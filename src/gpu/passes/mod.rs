@@ -17,7 +17,7 @@ mod wcsph;
 pub use free_surface::{FirstMoment, FreeSurfacePass};
 pub use fringe::{FringeForce, FringePass};
 pub use ghosts::MbtGhosts;
-pub use motion::{Advection, MaxSpeed, MeanVelocity, ShiftParams, Shifting};
+pub use motion::{Advection, MaxSpeed, MeanVelocity, ShiftParams, Shifting, ShiftingForce};
 pub use multigrid::{DeviceLevel, Multigrid};
 pub use neighbours::{CellSort, GridParams, NeighbourSearch, PrefixScan};
 pub use particle_sum::{Divergence, Projection, Viscous};

@@ -10,7 +10,7 @@ use super::{
 };
 use crate::gpu::buffers;
 use crate::gpu::context::{GpuContext, GpuError};
-use crate::gpu::state::GpuState;
+use crate::gpu::state::{GpuState, Scales};
 use crate::scene::FreeSurface;
 use crate::sph::kernel::KernelKind;
 use bytemuck::{Pod, Zeroable};
@@ -155,6 +155,42 @@ impl MeanVelocity {
 
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
         self.0.record(encoder);
+    }
+}
+
+/// `shaders/shifting_force.wgsl`: the x-momentum the shifting's velocity correction put
+/// into the fluid, sum V (v - v*)_x, into a one-entry result buffer in the device's units
+/// of volume times speed ([`ShiftingForce::si`] converts it). CPU twin:
+/// [`crate::cpu::stages::shifting_force`].
+pub struct ShiftingForce(Reduction);
+
+impl ShiftingForce {
+    pub fn new(ctx: &GpuContext, s: &GpuState) -> Result<ShiftingForce, GpuError> {
+        Ok(ShiftingForce(Reduction::new(
+            ctx,
+            "shifting_force",
+            include_str!("../../../shaders/shifting_force.wgsl"),
+            &[&s.velocity, &s.v_star, &s.volume],
+            s.n_fluid,
+            1,
+            &[],
+        )?))
+    }
+
+    /// One f32: sum V (v - v*)_x in the device's units.
+    pub fn result(&self) -> &wgpu::Buffer {
+        &self.0.result
+    }
+
+    /// Records the sum: after the shifting, which reads v* and writes v.
+    pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.0.record(encoder);
+    }
+
+    /// The result as a force in N/m, over a step of `dt` seconds, for fluid of density
+    /// `density`: volumes scale with length^2.
+    pub fn si(device: f32, density: f64, scales: Scales, dt: f64) -> f64 {
+        density * device as f64 * scales.length * scales.length * scales.speed / dt
     }
 }
 
