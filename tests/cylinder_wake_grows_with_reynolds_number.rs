@@ -2,7 +2,8 @@
 //! region on): the cylinder meets a uniform stream, the run reaches steady state with a
 //! settled wake and no wall crossing, and the wake length lies in the band this resolution
 //! gives at Re_D = 20 and 40, longer at 40; the drag's momentum balance over the last
-//! window agrees with the last step's within the swing of the drive's force. The literature's lengths (0.93
+//! window agrees with the last step's within the swing of the drive's force, and holds the
+//! momentum the shifting takes, which it counts apart. The literature's lengths (0.93
 //! and 2.13 to 2.35) need the finer runs in the README: at 4.5 dx per diameter the wake is
 //! 1.3 to 2.2 times as long.
 
@@ -36,13 +37,14 @@ fn steady_wake(re: u32) -> Summary {
     let c = s.cylinder.as_ref().expect("a cylinder result");
     let num = |k: &str| c[k].as_f64().unwrap_or(f64::NAN);
     eprintln!(
-        "Re {re}: {} after {} steps, Re_D {:.2}, L/D {:.3}, C_D {:.3} over {} (last step {:.3}, surface {:.3}), u ahead {:.3} U, wake change {:?}",
+        "Re {re}: {} after {} steps, Re_D {:.2}, L/D {:.3}, C_D {:.3} over {} (shifting {:.3}, last step {:.3}, surface {:.3}), u ahead {:.3} U, wake change {:?}",
         s.status,
         s.steps,
         num("re_d"),
         num("wake_length_over_d"),
         num("drag_coefficient"),
         c["drag_window_s"],
+        num("drag_coefficient_shifting"),
         num("drag_coefficient_last_step"),
         num("drag_coefficient_surface"),
         num("approach_velocity_over_u"),
@@ -55,6 +57,9 @@ fn steady_wake(re: u32) -> Summary {
     // round at 0.5 U before the fringe.
     assert!(num("approach_velocity_over_u") > 0.93, "Re {re}");
     assert!(num("drag_coefficient") > 0.0, "Re {re}");
+    // The shifting's velocity correction takes momentum from the steady flow, which the
+    // balance counts apart from the walls' drag: measured 0.330 and 0.441 of C_D.
+    assert!(num("drag_coefficient_shifting") > 0.1, "Re {re}");
     // The run stops on a steady-state check, which closes the window just ended.
     let window = c["drag_window_s"].as_array().expect("a drag window");
     assert_eq!(window[1].as_f64(), Some(s.simulated_time_s), "Re {re}");
