@@ -1,7 +1,8 @@
 //! When the GPU's neighbour rows outgrow their buffer, the step is redone with a larger
 //! one and the run goes on as if the buffer had been large enough from the start: the same
 //! state bit for bit, and once grown the same device memory to within the rows' room (the
-//! buffers that bind the rows are made again, not counted twice).
+//! buffers that bind the rows are made again, not counted twice), also where the step
+//! redone gathers the fluid in cell order first.
 
 mod common;
 
@@ -27,6 +28,32 @@ fn a_run_whose_rows_grow_equals_one_whose_rows_fit() {
     assert_eq!((fits.rows_regrown, grows.rows_regrown), (0, 1));
     let (a, b) = (fits.device_bytes() as f64, grows.device_bytes() as f64);
     assert!((b / a - 1.0).abs() < 0.01, "{b} bytes grown, {a} fitting");
+    let (p, q) = (fits.download().unwrap().clone(), grows.download().unwrap());
+    assert_eq!(p.position, q.position);
+    assert_eq!(p.velocity, q.velocity);
+    assert_eq!(p.pressure, q.pressure);
+}
+
+#[test]
+fn rows_that_grow_on_a_reordering_step_leave_the_run_as_it_was() {
+    if common::gpu("rows_that_grow_on_a_reordering_step_leave_the_run_as_it_was").is_none() {
+        return;
+    }
+    let scene = common::cavity(&["resolution.particles=31"]);
+    let mut fits = GpuSolver::new(scene.clone(), &AdapterChoice::Best).unwrap();
+    let mut grows = GpuSolver::new(scene, &AdapterChoice::Best).unwrap();
+    // Every other step gathers the fluid in the order of the step before: step 3 does.
+    fits.set_reorder_every(2);
+    grows.set_reorder_every(2);
+    for step in 1..=5 {
+        if step == 3 {
+            grows.shrink_rows().unwrap();
+        }
+        let (a, b) = (fits.step().unwrap(), grows.step().unwrap());
+        assert_eq!(a.dt, b.dt, "step {step}");
+        assert_eq!(a.pcg.iterations, b.pcg.iterations, "step {step}");
+    }
+    assert_eq!((fits.rows_regrown, grows.rows_regrown), (0, 1));
     let (p, q) = (fits.download().unwrap().clone(), grows.download().unwrap());
     assert_eq!(p.position, q.position);
     assert_eq!(p.velocity, q.velocity);

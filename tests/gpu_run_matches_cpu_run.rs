@@ -87,7 +87,10 @@ fn five_cylinder_steps_with_drive_and_fringe_agree() {
     let path = common::repo().join("cases/cylinder-re20.toml");
     let scene = tangent::Scene::load(&path, &["resolution.particles=55".to_string()]).unwrap();
     let mut cpu = CpuSolver::new(scene.clone());
-    for _ in 0..20 {
+    // Resumed where its first step is one that gathers the fluid in cell order, which a
+    // resumed solver has no sort for yet.
+    let warm_up = tangent::gpu::solver::REORDER_EVERY as usize * 3;
+    for _ in 0..warm_up {
         cpu.step().unwrap();
     }
     let state = cpu.solver_state().unwrap();

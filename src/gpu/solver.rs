@@ -112,6 +112,13 @@ pub struct GpuSolver {
     profile_every: u64,
     /// Steps between reorderings by cell (0: never).
     reorder_every: u64,
+    /// Whether `cell_order` holds the order a reordering step gathers by: not before a
+    /// fresh or resumed solver has made a step.
+    sorted: bool,
+    /// The cell order of the last step before a reordering one (its search's sort), which
+    /// the reorder gathers by: it outlives the passes, which rows that outgrow their buffer
+    /// make again with an empty sort, so that the step redone gathers as the first try did.
+    cell_order: wgpu::Buffer,
     max_speed: f64,
     crossings_seen: u32,
     /// Steps redone because the neighbour rows outgrew their buffer.
@@ -161,13 +168,14 @@ impl Passes {
         scene: &Scene,
         plan: &Plan,
         state: &GpuState,
+        cell_order: &wgpu::Buffer,
         scales: Scales,
         wcsph: Option<WcsphConstants>,
     ) -> Result<Passes, GpuError> {
         let before = ctx.allocated();
         let kind = scene.kernel.kind;
         let search = NeighbourSearch::new(ctx, scene, state)?;
-        let reorder = Reorder::new(ctx, state, &search.sort.order)?;
+        let reorder = Reorder::new(ctx, state, cell_order)?;
         let ghosts = match scene.wall_treatment.ghost_rule() {
             Some(rule) if plan.has_ghosts() => Some(MbtGhosts::new(ctx, kind, state, rule)?),
             _ => None,
@@ -397,7 +405,8 @@ impl GpuSolver {
             true => Some(WcsphConstants::of(&scene, &host, scales)?),
             false => None,
         };
-        let passes = Passes::new(&ctx, &scene, &plan, &state, scales, wcsph)?;
+        let cell_order = buffers::zeroed(&ctx, "cell order", 4 * state.n_total as u64)?;
+        let passes = Passes::new(&ctx, &scene, &plan, &state, &cell_order, scales, wcsph)?;
         let stages = clock_stages(wcsph.is_some(), plan.has_free_surface());
         let status = buffers::storage(&ctx, "status", &[0u32; 9], wgpu::BufferUsages::empty())?;
         let snapshot = Snapshot::new(&ctx, &state);
@@ -431,6 +440,8 @@ impl GpuSolver {
             clock,
             profile_every: PROFILE_EVERY,
             reorder_every: REORDER_EVERY,
+            sorted: false,
+            cell_order,
             max_speed,
             crossings_seen: 0,
             rows_regrown: 0,
@@ -465,6 +476,7 @@ impl GpuSolver {
             &self.scene,
             &self.plan,
             &self.state,
+            &self.cell_order,
             self.scales,
             self.wcsph,
         )?;
@@ -480,6 +492,11 @@ impl GpuSolver {
 
     fn next_dt(&self) -> f64 {
         self.scene.next_dt(self.time, self.max_speed)
+    }
+
+    /// Whether step `step` gathers the fluid in cell order before its search.
+    fn reorders(&self, step: u64) -> bool {
+        step > 1 && self.reorder_every > 0 && (step - 1).is_multiple_of(self.reorder_every)
     }
 
     pub fn step(&mut self) -> Result<StepReport, StepError> {
@@ -536,8 +553,8 @@ impl GpuSolver {
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
         self.snapshot.save(&mut encoder, st);
         mark(&mut encoder, "reorder");
-        // The sort of the step before is current until this step's search replaces it.
-        if step > 1 && self.reorder_every > 0 && (step - 1).is_multiple_of(self.reorder_every) {
+        // By the sort of the step before (a fresh or resumed solver has none yet).
+        if self.sorted && self.reorders(step) {
             ps.reorder.record(&mut encoder, st);
         }
         mark(&mut encoder, "neighbours");
@@ -744,6 +761,15 @@ impl GpuSolver {
         if let Some(f) = &ps.shifting_force {
             encoder.copy_buffer_to_buffer(f.result(), 0, &self.status, 32, 4);
         }
+        if self.reorders(step + 1) {
+            encoder.copy_buffer_to_buffer(
+                &ps.search.sort.order,
+                0,
+                &self.cell_order,
+                0,
+                self.cell_order.size(),
+            );
+        }
         self.ctx.queue.submit([encoder.finish()]);
         let status: Vec<u32> =
             buffers::read(&self.ctx, &self.status, 9).map_err(|e| gpu_error(step, e))?;
@@ -819,6 +845,7 @@ impl GpuSolver {
         self.crossings_seen = status[1];
         self.time += dt;
         self.steps = step;
+        self.sorted = true;
         Ok(Some(StepReport {
             dt,
             pcg,

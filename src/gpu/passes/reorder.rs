@@ -47,8 +47,8 @@ enum Carried {
 }
 
 impl Reorder {
-    /// Gathers by `order`, the sorted particle indices of a cell sort (the neighbour
-    /// search's).
+    /// Gathers by `order`, the sorted particle indices of a cell sort (a copy of the
+    /// neighbour search's, kept by the solver from the step before).
     pub fn new(
         ctx: &GpuContext,
         state: &GpuState,
