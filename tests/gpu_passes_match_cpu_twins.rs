@@ -18,7 +18,7 @@ use tangent::cpu::ppe::{
 };
 use tangent::cpu::stages::{
     Neighbourhood, ShiftParams, density_relaxation, divergence, free_surface, fringe, fringe_force,
-    projection, renormalised_gradient, shifting, shifting_force, viscous, wall_force,
+    momentum_x, projection, renormalised_gradient, shifting, shifting_force, viscous, wall_force,
     without_body_force,
 };
 use tangent::gpu::GpuContext;
@@ -373,7 +373,7 @@ fn shifting_force_matches_its_twin() {
     assert!(params.velocity_correction);
     let v = p.velocity.clone();
     let (_, shifted) = shift_on_host(&solver, &nl, &gl, dt, params);
-    let cpu = shifting_force(p, &v, &shifted, dt);
+    let cpu = shifting_force(p, momentum_x(p, &v), &shifted, dt);
     // The scale of the sum's terms, so that a cancelling sum is not held to its own size.
     let terms: f64 = (0..p.n_fluid)
         .map(|i| (p.mass[i] * (shifted[i] - v[i]).x).abs())

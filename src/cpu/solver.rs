@@ -436,10 +436,10 @@ impl CpuSolver {
         let mut shifting_force = self.drive.map(|_| 0.0);
         let shift = if self.plan.has(Stage::Shifting) {
             let max_speed = max_speed(&v);
-            // The velocity before the correction, only where the balance needs it.
+            // The momentum before the correction, only where the balance needs it.
             let before = shifting_force
                 .filter(|_| s.shifting_velocity_correction)
-                .map(|_| v.clone());
+                .map(|_| stages::momentum_x(&self.particles, &v));
             let shift = stages::shifting(
                 &nb,
                 &mut v,
@@ -449,7 +449,7 @@ impl CpuSolver {
                 dt,
             );
             if let Some(before) = before {
-                shifting_force = Some(stages::shifting_force(&self.particles, &before, &v, dt));
+                shifting_force = Some(stages::shifting_force(&self.particles, before, &v, dt));
             }
             lap(Stage::Shifting.name());
             shift

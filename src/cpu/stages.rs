@@ -276,16 +276,20 @@ pub fn fringe_force(p: &Particles, fringe: Fringe) -> f64 {
         .sum()
 }
 
+/// The fluid's x-momentum under velocities `v`, sum m v_x, N s/m.
+pub fn momentum_x(p: &Particles, v: &[DVec2]) -> f64 {
+    (0..p.n_fluid).map(|i| p.mass[i] * v[i].x).sum()
+}
+
 /// The x-force the shifting's velocity correction puts into the fluid, the x-momentum it
-/// changes over the step, sum m (v_after - v_before)_x / dt, N/m: v += (grad v) dr carries
-/// each particle's velocity to where it is shifted, which conserves no momentum, and the
-/// drag's momentum balance counts what it adds or takes (it is no force of the walls).
-/// CPU twin of `shaders/shifting_force.wgsl`.
-pub fn shifting_force(p: &Particles, before: &[DVec2], after: &[DVec2], dt: f64) -> f64 {
-    (0..p.n_fluid)
-        .map(|i| p.mass[i] * (after[i] - before[i]).x)
-        .sum::<f64>()
-        / dt
+/// changes over the step, sum m (v_after - v_before)_x / dt, N/m, from the momentum before
+/// it (`momentum_x`) and the velocities after: v += (grad v) dr carries each particle's
+/// velocity to where it is shifted, which conserves no momentum, and the drag's momentum
+/// balance counts what it adds or takes (it is no force of the walls). In f64 the
+/// difference of the two momenta keeps the correction's share to round-off of the
+/// momentum, far below the shader's f32 sum. CPU twin of `shaders/shifting_force.wgsl`.
+pub fn shifting_force(p: &Particles, before: f64, after: &[DVec2], dt: f64) -> f64 {
+    (momentum_x(p, after) - before) / dt
 }
 
 /// div v at every fluid particle (zero at wall particles).
