@@ -124,7 +124,8 @@ pub fn analyse(
         drag_window_s: window.map(|(t0, t1, _)| [t0, t1]),
         drag_coefficient_last_step: last_step,
         drag_coefficient_fringe: fringe_force / q,
-        drag_coefficient_shifting: shifting.filter(|_| window.is_some()).map(|f| -f / q),
+        // 0 - f, not -f: a run without the correction reads 0, not -0.
+        drag_coefficient_shifting: shifting.filter(|_| window.is_some()).map(|f| 0.0 - f / q),
         drag_coefficient_surface: (pressure_force + viscous_force) / q,
         drag_coefficient_pressure: pressure_force / q,
         drag_coefficient_viscous: viscous_force / q,
