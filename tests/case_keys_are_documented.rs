@@ -14,11 +14,13 @@ use tangent::scene::keys::{self, Key, Kind, WhenAbsent};
 use tangent::sph::boundary::WallCondition;
 use tangent::sph::kernel::KernelKind;
 
-/// What the parser reads at a key: the kind, with an enum's words.
+/// What the parser reads at a key: the kind, with an enum's words, or an array of rows of
+/// so many numbers (points and tables alike: the registry names their columns).
 #[derive(Debug, PartialEq)]
 enum Read {
     Kind(Kind),
     Words(Vec<String>),
+    Rows(usize),
 }
 
 /// The formats serde deserializes a CaseFile from, traced through its Deserialize impls.
@@ -69,9 +71,9 @@ fn accepted(registry: &Registry) -> BTreeMap<String, Read> {
             Format::Seq(inner) if matches!(**inner, Format::TypeName(_)) => {
                 return walk(registry, &format!("{name}[]"), inner, out);
             }
-            Format::Seq(inner) if pair(inner) => leaf(Kind::Points),
+            Format::Seq(inner) if pair(inner) => Read::Rows(2),
             Format::Seq(inner) if matches!(&**inner, Format::TupleArray { content, size: 3 } if **content == Format::F64) => {
-                leaf(Kind::Rows)
+                Read::Rows(3)
             }
             Format::Seq(inner) if **inner == Format::F64 => leaf(Kind::Numbers),
             f if pair(f) => leaf(Kind::Pair),
@@ -91,7 +93,7 @@ fn accepted(registry: &Registry) -> BTreeMap<String, Read> {
 fn registered(k: &Key) -> Read {
     match k.kind {
         Kind::Words(w) => Read::Words(w.iter().map(|s| s.to_string()).collect()),
-        kind => Read::Kind(kind),
+        kind => kind.width().map_or(Read::Kind(kind), Read::Rows),
     }
 }
 
@@ -161,7 +163,7 @@ fn example(kind: Kind) -> toml::Value {
         Kind::Pair => "v = [0.0, 1.0]".to_string(),
         Kind::Points => "v = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]".to_string(),
         Kind::Numbers => "v = [1.0]".to_string(),
-        Kind::Rows => "v = [[0.0, 1.0, 0.0]]".to_string(),
+        Kind::Rows(columns) => format!("v = [[{}]]", vec!["0.0"; columns.len()].join(", ")),
     })
     .unwrap();
     v["v"].clone()

@@ -19,8 +19,8 @@ pub enum Kind {
     Points,
     /// An array of numbers.
     Numbers,
-    /// An array of rows of three numbers `[[t, u, v], ...]`.
-    Rows,
+    /// An array of rows of numbers, one a column named here: `[[t, u, v], ...]`.
+    Rows(&'static [&'static str]),
 }
 
 impl Kind {
@@ -35,22 +35,31 @@ impl Kind {
             Kind::Pair => "two numbers [x, y]".into(),
             Kind::Points => "an array of points [[x, y], ...]".into(),
             Kind::Numbers => "an array of numbers".into(),
-            Kind::Rows => "an array of rows [[t, u, v], ...]".into(),
+            Kind::Rows(_) => format!("an array of rows {}", self.written()),
         }
     }
 
     /// The docs' short name for the kind.
-    fn written(self) -> &'static str {
+    fn written(self) -> String {
         match self {
-            Kind::Number => "number",
-            Kind::Integer => "integer",
-            Kind::Bool => "true / false",
-            Kind::Text => "string",
-            Kind::Words(_) => "word",
-            Kind::Pair => "[x, y]",
-            Kind::Points => "[[x, y], ...]",
-            Kind::Numbers => "[t, ...]",
-            Kind::Rows => "[[t, u, v], ...]",
+            Kind::Number => "number".into(),
+            Kind::Integer => "integer".into(),
+            Kind::Bool => "true / false".into(),
+            Kind::Text => "string".into(),
+            Kind::Words(_) => "word".into(),
+            Kind::Pair => "[x, y]".into(),
+            Kind::Points => "[[x, y], ...]".into(),
+            Kind::Numbers => "[t, ...]".into(),
+            Kind::Rows(columns) => format!("[[{}], ...]", columns.join(", ")),
+        }
+    }
+
+    /// How many numbers each row holds, for the kinds that are arrays of rows.
+    pub fn width(self) -> Option<usize> {
+        match self {
+            Kind::Points => Some(2),
+            Kind::Rows(columns) => Some(columns.len()),
+            _ => None,
         }
     }
 }
@@ -456,7 +465,7 @@ pub const SECTIONS: &[Section] = &[
             ),
             key(
                 "walls[].motion.velocity_table",
-                Rows,
+                Rows(&["t", "u", "v"]),
                 "s, m/s, m/s",
                 Unset("no translation"),
                 "times increasing; linear between rows, the first and last held beyond them",
@@ -480,7 +489,7 @@ pub const SECTIONS: &[Section] = &[
             ),
             key(
                 "walls[].motion.angular_velocity_table",
-                Points,
+                Rows(&["t", "omega"]),
                 "s, rad/s",
                 Unset("no rotation"),
                 "times increasing; linear between rows, the first and last held beyond them",

@@ -272,16 +272,13 @@ impl Origin<'_> {
                     let Some(entry) = keys::lookup(&name) else {
                         continue;
                     };
-                    let wrong = match entry.kind {
-                        Kind::Pair => (a.len() != 2).then(|| (v, String::new())),
-                        Kind::Points | Kind::Rows => {
-                            let width = if entry.kind == Kind::Rows { 3 } else { 2 };
-                            a.iter().enumerate().find_map(|(i, p)| {
-                                p.as_array()
-                                    .is_some_and(|p| p.len() != width)
-                                    .then(|| (p, format!(" at {name}[{i}]")))
-                            })
-                        }
+                    let wrong = match (entry.kind, entry.kind.width()) {
+                        (Kind::Pair, _) => (a.len() != 2).then(|| (v, String::new())),
+                        (_, Some(width)) => a.iter().enumerate().find_map(|(i, p)| {
+                            p.as_array()
+                                .is_some_and(|p| p.len() != width)
+                                .then(|| (p, format!(" at {name}[{i}]")))
+                        }),
                         _ => None,
                     };
                     if let Some((value, at)) = wrong {

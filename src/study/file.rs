@@ -383,12 +383,9 @@ fn fits(kind: Kind, v: &toml::Value) -> bool {
         Kind::Text => v.is_str(),
         Kind::Words(words) => v.as_str().is_some_and(|s| words.contains(&s)),
         Kind::Pair => numbers(v, Some(2)),
-        Kind::Points => v
+        Kind::Points | Kind::Rows(_) => v
             .as_array()
-            .is_some_and(|a| a.iter().all(|p| numbers(p, Some(2)))),
-        Kind::Rows => v
-            .as_array()
-            .is_some_and(|a| a.iter().all(|p| numbers(p, Some(3)))),
+            .is_some_and(|a| a.iter().all(|p| numbers(p, kind.width()))),
         Kind::Numbers => numbers(v, None),
     }
 }
