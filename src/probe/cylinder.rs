@@ -130,11 +130,12 @@ impl Probe for Cylinder {
         if failure.is_some() {
             return Ok(());
         }
-        let force = run.backend.body_force();
+        let (force, time) = (run.backend.body_force(), run.backend.time());
         let p = run.backend.particles()?;
         let c = cylinder::analyse(
             p,
             run.scene,
+            time,
             self.center,
             self.diameter,
             force,

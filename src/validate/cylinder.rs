@@ -75,12 +75,14 @@ pub struct WindowMeans {
     pub surface: Option<[f64; 2]>,
 }
 
-/// Analyses a state of a cylinder scene under body force `force`, with the means over
-/// the run's last window where it has them; fails only where the state's neighbour lists
-/// overflow.
+/// Analyses a state of a cylinder scene at `time` under body force `force`, with the means
+/// over the run's last window where it has them; fails only where the state's neighbour
+/// lists overflow.
+#[allow(clippy::too_many_arguments)]
 pub fn analyse(
     p: &Particles,
     scene: &Scene,
+    time: f64,
     center: DVec2,
     diameter: f64,
     force: DVec2,
@@ -106,8 +108,8 @@ pub fn analyse(
     // The force on the cylinder's wall particles and their ghosts (probe::forces).
     let bodies: Vec<usize> = body(scene, center).into_iter().collect();
     let walls = forces::BodyWalls::of(scene, &bodies);
-    let references = forces::reference_points(scene, &bodies, 0.0);
-    let on_body = forces::body_forces(p, scene, &walls, &references, 0.0)?;
+    let references = forces::reference_points(scene, &bodies, time);
+    let on_body = forces::body_forces(p, scene, &walls, &references, time)?;
     let surface = on_body.first().copied().unwrap_or_default();
     let [pressure_force, viscous_force] =
         surface_window.unwrap_or([surface.pressure.x, surface.viscous.x]);
