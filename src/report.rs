@@ -694,7 +694,8 @@ fn list(values: impl IntoIterator<Item = impl ToString>) -> String {
 
 /// README's headline: one row per benchmark, from the finest run folder of each table
 /// (the cavity's most particles across, the exact solutions' finest N, the cylinder at
-/// D = 13.4 dx), against its reference, with the command that reproduces the folder.
+/// 201 particles across the channel), against its reference, with the command that
+/// reproduces the folder.
 fn headline(src: &Source) -> Result<String> {
     let mut md = Md::new(&["benchmark", "metric", "reference", "tangent", "command"]);
     let cavity = match src.dir.join("cavity") {
@@ -751,42 +752,56 @@ fn headline(src: &Source) -> Result<String> {
     if let Some(row) = cost_of_an_error(&src.dir.join("studies/cavity-re100/study.json"))? {
         md.rows.push(row);
     }
-    let path = src.dir.join("cylinder-201").join("cylinder.json");
-    if path.is_file() {
-        let json = read_json(&path)?;
-        for r in json.as_array().into_iter().flatten() {
-            let target = num(r, &path, "re_d")?.round();
-            if target != 20.0 && target != 40.0 {
-                continue;
-            }
-            let Ok(row) = serde_json::from_value::<CylinderRow>(r.clone()) else {
-                bail!("{}: a row without the cylinder's keys", path.display());
-            };
-            let lit = |values: &[(f64, String)]| {
-                values
-                    .iter()
-                    .map(|(v, s)| format!("{v} ({s})"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            md.rows.push(vec![
-                format!("cylinder, Re_D = {target}, D = 13.4 dx"),
-                "wake length L/D; drag coefficient C_D".into(),
-                format!(
-                    "L/D: {}; C_D: {}",
-                    lit(&row.wake_length_literature),
-                    lit(&row.drag_coefficient_literature)
-                ),
-                format!(
-                    "{}; {}",
-                    fixed(Some(row.wake_length_over_d), 3),
-                    fixed(Some(row.drag_coefficient), 3)
-                ),
-                format!(
-                    "`tangent validate cylinder --reynolds {target} --set resolution.particles=201 --set solver.preconditioner=two-level`"
-                ),
-            ]);
+    // The cylinder at its finest spacing, each Reynolds number from the first folder that
+    // holds it: cylinder-201-forces is the sweep's Re_D = 40 run made again, which closed
+    // its steady window (the sweep's fell back to its last step). The sweep's older
+    // summaries do not name their preconditioner.
+    const TWO_LEVEL: &str = "--set solver.preconditioner=two-level";
+    let how = CylinderRuns {
+        case_dir: None,
+        flags: &[(20, TWO_LEVEL), (40, TWO_LEVEL)],
+        resumed_with: None,
+    };
+    let mut cylinder: Vec<CylinderRun> = Vec::new();
+    for folder in ["cylinder-201-forces", "cylinder-201"] {
+        let dir = src.dir.join(folder);
+        if !dir.is_dir() {
+            continue;
         }
+        for r in cylinder_runs(&dir, &dir, src.cases, &how)? {
+            if matches!(r.re, Some(20 | 40)) && !cylinder.iter().any(|c| c.re == r.re) {
+                cylinder.push(r);
+            }
+        }
+    }
+    cylinder.sort_by_key(|r| r.re);
+    let lit = |values: &[(f64, String)]| {
+        values
+            .iter()
+            .map(|(v, s)| format!("{v} ({s})"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for r in &cylinder {
+        let re = r.re.unwrap_or_default();
+        md.rows.push(vec![
+            format!(
+                "cylinder, Re_D = {re}, D = {:.1} dx",
+                cylinder_ratios(&r.scene).0
+            ),
+            "wake length L/D; drag coefficient C_D".into(),
+            format!(
+                "L/D: {}; C_D: {}",
+                lit(&r.row.wake_length_literature),
+                lit(&r.row.drag_coefficient_literature)
+            ),
+            format!(
+                "{}; {}",
+                fixed(Some(r.row.wake_length_over_d), 3),
+                fixed(Some(r.row.drag_coefficient), 3)
+            ),
+            format!("`tangent validate cylinder --reynolds {re}{}`", r.flags),
+        ]);
     }
     if md.rows.is_empty() {
         return Ok(format!(
