@@ -85,6 +85,29 @@ fn bad_laws_are_refused_at_their_key() {
     ));
     let e = refuse(&text);
     assert_eq!(e.key, "walls[0].velocity");
+
+    // Resting on the floor its bottom face would merge with the floor's particles; a
+    // wheel crossing the square would share particles with it (dx = 0.0125 m here).
+    let text = boxed(&SQUARE.replace("0.2]", "0.0]"));
+    let e = refuse(&text);
+    assert_eq!(e.key, "walls[0].motion");
+    assert!(e.message.contains("domain.sides.bottom"), "{e}");
+    assert_eq!(e.line, Some(line_containing(&text, "[[walls]]")));
+    let text = boxed(&format!(
+        "{SQUARE}{}",
+        WHEEL.replace("0.5, 0.25", "0.35, 0.25")
+    ));
+    let e = refuse(&text);
+    assert!(e.message.contains("stand clear"), "{e}");
+    let near = |y: f64| {
+        boxed(
+            &SQUARE
+                .replace("0.2]", &format!("{y}]"))
+                .replace("0.3]", &format!("{}]", y + 0.1)),
+        )
+    };
+    assert!(refuse(&near(0.005)).message.contains("half a spacing"));
+    Scene::from_source("near.toml", &near(0.01), &[]).expect("0.8 spacings clear");
 }
 
 #[test]

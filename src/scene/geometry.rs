@@ -339,6 +339,63 @@ pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles
     kept
 }
 
+/// The least distance between two walls' lines, m: 0 where they touch or cross.
+pub fn clearance(a: &Shape, b: &Shape) -> f64 {
+    let mut least = f64::INFINITY;
+    for pa in pieces(a) {
+        for pb in pieces(b) {
+            least = least.min(piece_distance(pa, pb));
+        }
+    }
+    least
+}
+
+/// A wall's line as straight pieces and circles.
+#[derive(Clone, Copy)]
+enum Piece {
+    Line(DVec2, DVec2),
+    Circle(DVec2, f64),
+}
+
+fn pieces(shape: &Shape) -> Vec<Piece> {
+    match shape {
+        Shape::Segment { from, to, .. } => vec![Piece::Line(*from, *to)],
+        Shape::Polygon { points, .. } => (0..points.len())
+            .map(|i| Piece::Line(points[i], points[(i + 1) % points.len()]))
+            .collect(),
+        Shape::Circle { center, radius } => vec![Piece::Circle(*center, *radius)],
+    }
+}
+
+fn piece_distance(a: Piece, b: Piece) -> f64 {
+    // How far a circle of radius r about c lies from the points at distances
+    // [near, far] from c: 0 where the circle passes between them.
+    let off_circle = |r: f64, near: f64, far: f64| (near - r).max(r - far).max(0.0);
+    match (a, b) {
+        (Piece::Line(p, q), Piece::Line(u, v)) => {
+            let side = |a: DVec2, b: DVec2, c: DVec2| (b - a).perp_dot(c - a);
+            let crossing =
+                side(p, q, u) * side(p, q, v) < 0.0 && side(u, v, p) * side(u, v, q) < 0.0;
+            if crossing {
+                0.0
+            } else {
+                segment_distance(p, u, v)
+                    .min(segment_distance(q, u, v))
+                    .min(segment_distance(u, p, q))
+                    .min(segment_distance(v, p, q))
+            }
+        }
+        (Piece::Line(p, q), Piece::Circle(c, r)) | (Piece::Circle(c, r), Piece::Line(p, q)) => {
+            let far = (p - c).length().max((q - c).length());
+            off_circle(r, segment_distance(c, p, q), far)
+        }
+        (Piece::Circle(c1, r1), Piece::Circle(c2, r2)) => {
+            let d = (c1 - c2).length();
+            (d - r1 - r2).max((r1 - r2).abs() - d).max(0.0)
+        }
+    }
+}
+
 fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     let d = b - a;
     let t = ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0);
@@ -710,6 +767,50 @@ mod tests {
         assert!(
             w.normal.iter().all(|n| (*n - left).length() < 1e-12),
             "fluid on the left of from -> to"
+        );
+    }
+
+    #[test]
+    fn clearance_is_the_gap_between_lines_and_zero_where_they_meet() {
+        let circle = |x: f64, r: f64| Shape::Circle {
+            center: DVec2::new(x, 0.0),
+            radius: r,
+        };
+        let segment = |a: [f64; 2], b: [f64; 2]| Shape::Segment {
+            from: DVec2::from(a),
+            to: DVec2::from(b),
+            closed_end: true,
+        };
+        // A ring about a cylinder, two cylinders apart, two that cross.
+        assert!((clearance(&circle(0.0, 1.0), &circle(0.1, 3.0)) - 1.9).abs() < 1e-12);
+        assert!((clearance(&circle(0.0, 1.0), &circle(5.0, 1.5)) - 2.5).abs() < 1e-12);
+        assert_eq!(clearance(&circle(0.0, 1.0), &circle(1.5, 1.0)), 0.0);
+        // A segment beside a circle, one inside it, one through it.
+        assert!(
+            (clearance(&circle(0.0, 1.0), &segment([2.0, -1.0], [2.0, 1.0])) - 1.0).abs() < 1e-12
+        );
+        assert!(
+            (clearance(&circle(0.0, 1.0), &segment([0.0, 0.0], [0.5, 0.0])) - 0.5).abs() < 1e-12
+        );
+        assert_eq!(
+            clearance(&circle(0.0, 1.0), &segment([0.0, 0.0], [2.0, 0.0])),
+            0.0
+        );
+        // Two crossing segments, and two apart.
+        assert_eq!(
+            clearance(
+                &segment([-1.0, 0.0], [1.0, 0.0]),
+                &segment([0.0, -1.0], [0.0, 1.0])
+            ),
+            0.0
+        );
+        assert!(
+            (clearance(
+                &segment([-1.0, 0.0], [1.0, 0.0]),
+                &segment([0.0, 0.5], [0.0, 1.0])
+            ) - 0.5)
+                .abs()
+                < 1e-12
         );
     }
 }

@@ -381,7 +381,7 @@ pub const SECTIONS: &[Section] = &[
     },
     Section {
         header: "[[walls]]",
-        about: "Optional, any number: walls inside the domain besides its sides. Each shape takes its own keys and refuses the others'. A wall with `motion` keys moves through the fluid (the domain's sides only slide along themselves): its particles follow the law, carry its local velocity (translation plus omega x r) into the wall condition, and turn their normals as it rotates; a moving wall stands clear of the other walls.",
+        about: "Optional, any number: walls inside the domain besides its sides. Each shape takes its own keys and refuses the others'. A wall with `motion` keys moves through the fluid (the domain's sides only slide along themselves): its particles follow the law, carry its local velocity (translation plus omega x r) into the wall condition, and turn their normals as it rotates; a moving wall must start at least half a spacing from every other wall (where walls meet their particles merge, and could not move apart), and is refused otherwise; where its law later takes it is not checked.",
         keys: &[
             key(
                 "walls[].shape",

@@ -843,7 +843,7 @@ impl Scene {
             Some(v) => positive("scales.length", v)?,
             None => shorter,
         };
-        let motions = motions_of(file, &case, &walls, &err)?;
+        let motions = motions_of(file, &case, &walls, dx, &err)?;
         let fastest_wall = walls
             .iter()
             .map(|w| w.velocity.length())
@@ -1123,10 +1123,14 @@ impl Scene {
 
 /// The motions of the case's `[[walls]]`, each refused at its key where it does not hold:
 /// a moving wall takes its velocity from its motion alone.
+/// The `[[walls]]` entries' motions. A moving wall must start at least half a spacing
+/// from every other wall: where two walls' particles meet they merge into one, and a face
+/// along another wall's loses its particles, neither of which can then move with it.
 fn motions_of(
     file: &str,
     case: &CaseFile,
     walls: &[Wall],
+    dx: f64,
     err: &dyn Fn(&str, String) -> CaseError,
 ) -> Result<Vec<motion::Motion>, CaseError> {
     let mut motions = Vec::new();
@@ -1150,6 +1154,19 @@ fn motions_of(
             .expect("every [[walls]] entry is a wall of the scene");
         let centroid = motion::centroid(&walls[index].shape);
         motions.push(motion::parse(file, k, index, m, centroid, err)?);
+        for other in walls.iter().filter(|o| o.label != label) {
+            let gap = geometry::clearance(&walls[index].shape, &other.shape);
+            if gap < 0.5 * dx {
+                return Err(err(
+                    &format!("walls[{k}].motion"),
+                    format!(
+                        "a moving wall must stand clear of the other walls: it starts {gap:.3e} m from {}, less than half a spacing ({:.3e} m)",
+                        other.label,
+                        0.5 * dx
+                    ),
+                ));
+            }
+        }
     }
     Ok(motions)
 }
