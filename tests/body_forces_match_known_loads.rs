@@ -1,6 +1,7 @@
 //! The fluid's force on a body, from its wall particles and their ghosts, meets loads
 //! known in closed form: a cylinder held in still fluid under gravity feels its buoyancy,
-//! and a cylinder turning inside a still ring feels circular Couette flow's torque.
+//! a cylinder turning inside a still ring feels circular Couette flow's torque, and a
+//! uniform pressure pushes and turns no body.
 
 mod common;
 
@@ -116,4 +117,52 @@ fn a_turning_cylinder_feels_the_couette_torque() {
         "viscous force on the cylinder {}",
         f[1].viscous
     );
+}
+
+#[test]
+fn a_uniform_pressure_pushes_no_body_however_its_sides_are_spaced() {
+    // A turning triangle whose sides hold 17, 18 and 15 spacings of three lengths: where
+    // two sides meet, the corner's wall leans off the bisector of their normals.
+    let text = common::box_case(
+        "uniform-pressure",
+        [1.0, 1.0],
+        "density = 1.0\nviscosity = 1.0e-2",
+        None,
+        r#"[[walls]]
+shape = "polygon"
+condition = "no-slip"
+points = [[0.3, 0.3], [0.72, 0.35], [0.45, 0.7]]
+motion.angular_velocity = 1.0
+motion.center = [0.49, 0.45]
+[resolution]
+particles = 41
+[time]
+end = 1.0
+fixed_dt = 1.0e-2
+[scales]
+speed = 0.1"#,
+    );
+    let scene = common::scene(&text);
+    let mut solver = CpuSolver::new(scene.clone());
+    for _ in 0..5 {
+        solver.step().unwrap();
+    }
+    let bodies = bodies(&scene);
+    let walls = BodyWalls::of(&scene, &bodies);
+    let references = reference_points(&scene, &bodies, solver.time);
+    let under = |pressure: f64| {
+        let mut state = solver.particles.clone();
+        state.pressure.iter_mut().for_each(|p| *p = pressure);
+        body_forces(&state, &scene, &walls, &references, solver.time).unwrap()[0]
+    };
+    let (f, none) = (under(1.0), under(0.0));
+    // The torque less the viscous one, which the turning wall's fluid exerts either way.
+    let torque = f.torque - none.torque;
+    let perimeter = 0.4230 + 0.4597 + 0.3808;
+    eprintln!(
+        "uniform pressure: force {}, torque {torque:.1e}",
+        f.pressure
+    );
+    assert!(f.pressure.length() < 1e-12 * perimeter, "{}", f.pressure);
+    assert!(torque.abs() < 1e-12 * perimeter, "{torque}");
 }

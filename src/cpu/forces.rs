@@ -1,9 +1,9 @@
 //! The fluid's force and torque on a body, from its wall particles and their ghosts.
 //!
 //! - Pressure: the wall particles' pressure (the pressure solve's unknowns on the wall)
-//!   over the wall length each stands for, along its normal: -sum_b p_b l_b n_b. The
-//!   lengths along the normals of a closed body sum to zero, so a uniform pressure
-//!   exerts no force. (The momentum-exchange pairs V_i V_j (p_i + p_j) grad_i W_ij of the
+//!   over the wall each stands for: -sum_b p_b l_b n_b, l_b n_b half of each wall spacing
+//!   either side along that side's normal, summed. Round a closed body these sum to
+//!   zero, so a uniform pressure exerts no force. (The momentum-exchange pairs V_i V_j (p_i + p_j) grad_i W_ij of the
 //!   fluid with the wall particles and ghosts do not close round a body: they give a
 //!   net force under a uniform pressure.)
 //! - Viscous: the reaction to the viscous term's pairs m_i nu V_j (v_i - v_j) w(r_ij) of
@@ -55,8 +55,9 @@ pub struct BodyWalls {
     /// The body each wall particle belongs to (an index into the bodies), none for the
     /// walls that are not bodies (the domain's sides).
     pub owner: Vec<Option<usize>>,
-    /// The wall length each stands for, m.
-    pub length: Vec<f64>,
+    /// The wall each stands for, m, as (along its normal, along the normal turned a
+    /// quarter counter-clockwise): `Scene::wall_particles`' `surface`.
+    pub surface: Vec<DVec2>,
 }
 
 impl BodyWalls {
@@ -70,7 +71,7 @@ impl BodyWalls {
                 .iter()
                 .map(|w| bodies.iter().position(|b| b == w))
                 .collect(),
-            length: walls.area.clone(),
+            surface: walls.surface.clone(),
         }
     }
 }
@@ -118,12 +119,14 @@ pub fn body_forces(
     for k in 0..p.n_wall() {
         let w = p.n_fluid + k;
         if let Some(b) = walls.owner[k] {
-            let n = p.wall_normal[k];
-            let f = -p.pressure[w] * walls.length[k] * n;
+            let (n, s) = (p.wall_normal[k], walls.surface[k]);
+            // The wall the particle stands for, turned with its normal.
+            let area = s.x * n + s.y * n.perp();
+            let f = -p.pressure[w] * area;
             out[b].pressure += f;
             out[b].torque += lever(w, b).perp_dot(f);
             if turning[b] != 0.0 {
-                let f = -scene.viscosity * turning[b] * walls.length[k] * n.perp();
+                let f = -scene.viscosity * turning[b] * area.perp();
                 out[b].viscous += f;
                 out[b].torque += lever(w, b).perp_dot(f);
             }

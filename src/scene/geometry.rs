@@ -145,10 +145,12 @@ pub struct WallParticles {
     pub corner: Vec<bool>,
     /// The index of the wall that placed the particle; where walls meet, the first.
     pub body: Vec<usize>,
-    /// The length of wall the particle stands for, m: half of each wall spacing either
-    /// side of it (at a corner, the length of the two half spacings' vectors summed, so
-    /// that a closed body's lengths along its normals sum to zero).
-    pub area: Vec<f64>,
+    /// The wall the particle stands for, m: half of each wall spacing either side of it
+    /// along that side's normal, summed, so that a closed body's sum to zero (a uniform
+    /// pressure pushes it nowhere). Kept as (along the particle's normal, along the
+    /// normal turned a quarter counter-clockwise): where the two sides' spacings differ,
+    /// a corner's sum leans off its bisector, and the two parts turn with the normal.
+    pub surface: Vec<DVec2>,
 }
 
 impl WallParticles {
@@ -171,7 +173,7 @@ impl WallParticles {
             condition: kept(self.condition, keep),
             corner: kept(self.corner, keep),
             body: kept(self.body, keep),
-            area: kept(self.area, keep),
+            surface: kept(self.surface, keep),
         }
     }
     pub fn is_empty(&self) -> bool {
@@ -184,7 +186,7 @@ impl WallParticles {
         self.condition.push(c);
         self.corner.push(false);
         self.body.push(body);
-        self.area.push(0.0);
+        self.surface.push(DVec2::ZERO);
     }
 }
 
@@ -322,15 +324,16 @@ pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles
         .collect();
     let mut kept = WallParticles::default();
     for (k, _) in keep.iter().enumerate().filter(|(_, k)| **k) {
+        let n = out.normal[k].normalize();
         kept.push(
             out.position[k],
-            out.normal[k].normalize(),
+            n,
             out.velocity[k],
             out.condition[k],
             out.body[k],
         );
-        if let Some(a) = kept.area.last_mut() {
-            *a = surface[k].length();
+        if let Some(a) = kept.surface.last_mut() {
+            *a = DVec2::new(surface[k].dot(n), surface[k].dot(n.perp()));
         }
         if let Some(c) = kept.corner.last_mut() {
             *c = out.corner[k];
