@@ -127,6 +127,13 @@ fn velocity_files_sit_beside_the_case() {
     let e = Scene::load(&case, &[]).unwrap_err();
     assert_eq!(e.key, "walls[0].motion.velocity_file");
     assert!(e.message.contains("law.csv:3"), "{e}");
+    // A time that does not increase is named by its file's line; one header only.
+    std::fs::write(dir.join("law.csv"), "t,u,v\n# ramp\n0,0,0\n\n0,0.1,0\n").unwrap();
+    let e = Scene::load(&case, &[]).unwrap_err();
+    assert!(e.message.contains("law.csv:5"), "{e}");
+    std::fs::write(dir.join("law.csv"), "t,u,v\ntime,speed,speed\n0,0,0\n").unwrap();
+    let e = Scene::load(&case, &[]).unwrap_err();
+    assert!(e.message.contains("law.csv:2"), "{e}");
 }
 
 #[test]

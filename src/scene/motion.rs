@@ -201,10 +201,10 @@ pub fn parse(
         ]
     } else if let Some(rows) = &m.velocity_table {
         let rows: Vec<Vec<f64>> = rows.iter().map(|r| r.to_vec()).collect();
-        table_of(&rows, &key("velocity_table"), "", err)?
+        table_of(&rows, &key("velocity_table"), None, err)?
     } else if let Some(name) = &m.velocity_file {
-        let rows = read_csv(case_file, name, 3, &key("velocity_file"), err)?;
-        table_of(&rows, &key("velocity_file"), name, err)?
+        let csv = read_csv(case_file, name, 3, &key("velocity_file"), err)?;
+        table_of(&csv.rows, &key("velocity_file"), Some(&csv), err)?
     } else {
         [Series::constant(0.0), Series::constant(0.0)]
     };
@@ -212,11 +212,11 @@ pub fn parse(
         Some(Series::constant(finite("angular_velocity", w)?))
     } else if let Some(rows) = &m.angular_velocity_table {
         let rows: Vec<Vec<f64>> = rows.iter().map(|r| r.to_vec()).collect();
-        let [w] = table_of(&rows, &key("angular_velocity_table"), "", err)?;
+        let [w] = table_of(&rows, &key("angular_velocity_table"), None, err)?;
         Some(w)
     } else if let Some(name) = &m.angular_velocity_file {
-        let rows = read_csv(case_file, name, 2, &key("angular_velocity_file"), err)?;
-        let [w] = table_of(&rows, &key("angular_velocity_file"), name, err)?;
+        let csv = read_csv(case_file, name, 2, &key("angular_velocity_file"), err)?;
+        let [w] = table_of(&csv.rows, &key("angular_velocity_file"), Some(&csv), err)?;
         Some(w)
     } else {
         None
@@ -276,19 +276,20 @@ pub fn reach(shape: &Shape, center: DVec2) -> f64 {
     }
 }
 
-/// `N` series from rows (t, value_1, ..., value_N) whose times increase strictly.
+/// `N` series from rows (t, value_1, ..., value_N) whose times increase strictly, from
+/// the case's key or from `csv`, whose lines the messages name.
 fn table_of<const N: usize>(
     rows: &[Vec<f64>],
     key: &str,
-    file: &str,
+    csv: Option<&Csv>,
     err: &dyn Fn(&str, String) -> CaseError,
 ) -> Result<[Series; N], CaseError> {
-    let at = if file.is_empty() {
-        String::new()
-    } else {
-        format!(" in {file}")
+    let row = |i: usize| match csv {
+        Some(c) => format!("{}:{}", c.path, c.lines[i]),
+        None => format!("row {}", i + 1),
     };
     if rows.is_empty() {
+        let at = csv.map_or(String::new(), |c| format!(" in {}", c.path));
         return Err(err(
             key,
             format!("expected at least one row{at}, found none"),
@@ -298,17 +299,17 @@ fn table_of<const N: usize>(
         if let Some(x) = r.iter().find(|x| !x.is_finite()) {
             return Err(err(
                 key,
-                format!("expected finite numbers, found {x} in row {}{at}", i + 1),
+                format!("expected finite numbers, found {x} at {}", row(i)),
             ));
         }
         if i > 0 && r[0] <= rows[i - 1][0] {
             return Err(err(
                 key,
                 format!(
-                    "expected times increasing row by row, found t = {} after t = {} in row {}{at}",
+                    "expected times increasing row by row, found t = {} after t = {} at {}",
                     r[0],
                     rows[i - 1][0],
-                    i + 1
+                    row(i)
                 ),
             ));
         }
@@ -319,22 +320,29 @@ fn table_of<const N: usize>(
     }))
 }
 
+/// A CSV file's rows of numbers, with the line each stands on.
+struct Csv {
+    path: String,
+    rows: Vec<Vec<f64>>,
+    lines: Vec<usize>,
+}
+
 /// The rows of a CSV file beside the case: `columns` numbers a row; blank lines, lines
-/// starting with `#` and one header line of words first are skipped.
+/// starting with `#` and one header line of words before the first row are skipped.
 fn read_csv(
     case_file: &str,
     name: &str,
     columns: usize,
     key: &str,
     err: &dyn Fn(&str, String) -> CaseError,
-) -> Result<Vec<Vec<f64>>, CaseError> {
+) -> Result<Csv, CaseError> {
     let path = Path::new(case_file)
         .parent()
         .unwrap_or(Path::new(""))
         .join(name);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| err(key, format!("cannot read {}: {e}", path.display())))?;
-    let mut rows = Vec::new();
+    let (mut rows, mut lines, mut header) = (Vec::new(), Vec::new(), false);
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -343,8 +351,17 @@ fn read_csv(
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         let numbers: Result<Vec<f64>, _> = cells.iter().map(|c| c.parse::<f64>()).collect();
         match numbers {
-            Ok(row) if row.len() == columns => rows.push(row),
-            Err(_) if rows.is_empty() && cells.iter().all(|c| c.parse::<f64>().is_err()) => {}
+            Ok(row) if row.len() == columns => {
+                rows.push(row);
+                lines.push(n + 1);
+            }
+            Err(_)
+                if rows.is_empty()
+                    && !header
+                    && cells.iter().all(|c| c.parse::<f64>().is_err()) =>
+            {
+                header = true;
+            }
             _ => {
                 return Err(err(
                     key,
@@ -357,7 +374,11 @@ fn read_csv(
             }
         }
     }
-    Ok(rows)
+    Ok(Csv {
+        path: path.display().to_string(),
+        rows,
+        lines,
+    })
 }
 
 #[cfg(test)]
