@@ -172,7 +172,7 @@ pub const MIN_WEIGHT: f64 = 1e-6;
 /// How far off a wall particle's tangent, as a fraction of the support, a neighbour still
 /// counts as on it: far above the round-off of a moving wall's places in f32, far below
 /// how far a circle's next particle lies off the tangent (dx / D, 0.07 dx at
-/// D = 13.4 dx).
+/// D = 13.3 dx).
 pub const LINE: f64 = 1e-4;
 
 /// Which wall tangents a receiver's ghosts are mirrored about.
