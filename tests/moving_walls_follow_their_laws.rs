@@ -107,6 +107,16 @@ fn bad_laws_are_refused_at_their_key() {
         )
     };
     assert!(refuse(&near(0.005)).message.contains("half a spacing"));
+    // The cylinder's validation measures a cylinder that stands still.
+    let cylinder = std::fs::read_to_string(common::repo().join("cases/cylinder-re40.toml"))
+        .unwrap()
+        .replace(
+            "radius = 0.02\n",
+            "radius = 0.02\nmotion.angular_velocity = 0.1\nmotion.center = [0.3, 0.3]\n",
+        );
+    let e = refuse(&cylinder);
+    assert_eq!(e.key, "walls[0].motion");
+    assert!(e.message.contains("stands still"), "{e}");
     Scene::from_source("near.toml", &near(0.01), &[]).expect("0.8 spacings clear");
 }
 

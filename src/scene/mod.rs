@@ -908,6 +908,12 @@ impl Scene {
                         "reference = \"cylinder\" needs the flow periodic along x".into(),
                     ));
                 }
+                if let Some(m) = motions.iter().find(|m| walls[m.wall].circle().is_some()) {
+                    return Err(err(
+                        &format!("{}.motion", walls[m.wall].label),
+                        "reference = \"cylinder\" measures the flow past a cylinder that stands still (its wake and the drive's momentum balance): expected no motion".into(),
+                    ));
+                }
                 Some(Reference::Cylinder {
                     center,
                     diameter: 2.0 * radius,
