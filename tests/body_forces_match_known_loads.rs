@@ -121,7 +121,7 @@ fn a_turning_cylinder_feels_the_couette_torque() {
 
 #[test]
 fn a_uniform_pressure_pushes_no_body_however_its_sides_are_spaced() {
-    // A turning triangle whose sides hold 17, 18 and 15 spacings of three lengths: where
+    // A turning triangle whose sides hold 17, 18 and 17 spacings of three lengths: where
     // two sides meet, the corner's wall leans off the bisector of their normals.
     let text = common::box_case(
         "uniform-pressure",
@@ -158,7 +158,7 @@ speed = 0.1"#,
     let (f, none) = (under(1.0), under(0.0));
     // The torque less the viscous one, which the turning wall's fluid exerts either way.
     let torque = f.torque - none.torque;
-    let perimeter = 0.4230 + 0.4597 + 0.3808;
+    let perimeter = 0.4230 + 0.4420 + 0.4272;
     eprintln!(
         "uniform pressure: force {}, torque {torque:.1e}",
         f.pressure

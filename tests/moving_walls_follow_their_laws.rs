@@ -107,7 +107,7 @@ fn bad_laws_are_refused_at_their_key() {
         )
     };
     assert!(refuse(&near(0.005)).message.contains("half a spacing"));
-    // The cylinder's validation measures a cylinder that stands still.
+    // The cylinder's validation measures a cylinder in walls that stand still.
     let cylinder = std::fs::read_to_string(common::repo().join("cases/cylinder-re40.toml"))
         .unwrap()
         .replace(
@@ -116,7 +116,15 @@ fn bad_laws_are_refused_at_their_key() {
         );
     let e = refuse(&cylinder);
     assert_eq!(e.key, "walls[0].motion");
-    assert!(e.message.contains("stands still"), "{e}");
+    assert!(e.message.contains("stand still"), "{e}");
+    // A rotation's table is refused by its columns' names.
+    let text = boxed(&WHEEL.replace(
+        "motion.angular_velocity = 2.0",
+        "motion.angular_velocity_table = [[0.0, 1.0, 2.0]]",
+    ));
+    let e = refuse(&text);
+    assert_eq!(e.key, "walls[0].motion.angular_velocity_table");
+    assert!(e.message.contains("[[t, omega], ...]"), "{e}");
     Scene::from_source("near.toml", &near(0.01), &[]).expect("0.8 spacings clear");
 }
 

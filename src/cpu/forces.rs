@@ -3,9 +3,9 @@
 //! - Pressure: the wall particles' pressure (the pressure solve's unknowns on the wall)
 //!   over the wall each stands for: -sum_b p_b l_b n_b, l_b n_b half of each wall spacing
 //!   either side along that side's normal, summed. Round a closed body these sum to
-//!   zero, so a uniform pressure exerts no force. (The momentum-exchange pairs V_i V_j (p_i + p_j) grad_i W_ij of the
-//!   fluid with the wall particles and ghosts do not close round a body: they give a
-//!   net force under a uniform pressure.)
+//!   zero, so a uniform pressure exerts no force. (The momentum-exchange pairs
+//!   V_i V_j (p_i + p_j) grad_i W_ij of the fluid with the wall particles and ghosts do
+//!   not close round a body: they give a net force under a uniform pressure.)
 //! - Viscous: the reaction to the viscous term's pairs m_i nu V_j (v_i - v_j) w(r_ij) of
 //!   the Laplacian (Eq. 8) between the fluid and the body's wall particles and ghosts,
 //!   with the velocity the wall condition shows the fluid: the pairs among the fluid

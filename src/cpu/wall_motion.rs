@@ -85,7 +85,8 @@ impl WallMotion {
         self.motions.iter().any(Motion::rotates)
     }
 
-    /// Gives the moving walls their velocities at time `t`, where they stand: a step to
+    /// Gives the moving walls their velocities at time `t`, at the places the laws give
+    /// them then (omega x r with r turned to t): a step to
     /// `t` imposes the wall velocity its end state must meet, not the one it starts from
     /// (which would lag the fluid a step behind an accelerating body).
     pub fn lead(&self, p: &mut Particles, t: f64) {

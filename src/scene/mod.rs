@@ -908,10 +908,11 @@ impl Scene {
                         "reference = \"cylinder\" needs the flow periodic along x".into(),
                     ));
                 }
-                if let Some(m) = motions.iter().find(|m| walls[m.wall].circle().is_some()) {
+                // The drive's momentum balance counts every wall's drag as the cylinder's.
+                if let Some(m) = motions.first() {
                     return Err(err(
                         &format!("{}.motion", walls[m.wall].label),
-                        "reference = \"cylinder\" measures the flow past a cylinder that stands still (its wake and the drive's momentum balance): expected no motion".into(),
+                        "reference = \"cylinder\" measures the flow past a cylinder in walls that stand still (its wake and the drive's momentum balance): expected no motion".into(),
                     ));
                 }
                 Some(Reference::Cylinder {
@@ -1128,10 +1129,10 @@ impl Scene {
 }
 
 /// The motions of the case's `[[walls]]`, each refused at its key where it does not hold:
-/// a moving wall takes its velocity from its motion alone.
-/// The `[[walls]]` entries' motions. A moving wall must start at least half a spacing
-/// from every other wall: where two walls' particles meet they merge into one, and a face
-/// along another wall's loses its particles, neither of which can then move with it.
+/// a moving wall takes its velocity from its motion alone, and starts at least half a
+/// spacing from every other wall. Walls that meet share particles (merged into one, or a
+/// face along another's dropped), which could not move apart; half a spacing keeps a
+/// wall's particles off another's with room to spare. Periodic images are not looked at.
 fn motions_of(
     file: &str,
     case: &CaseFile,
