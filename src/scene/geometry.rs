@@ -342,12 +342,20 @@ pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles
     kept
 }
 
-/// The least distance between two walls' lines, m: 0 where they touch or cross.
-pub fn clearance(a: &Shape, b: &Shape) -> f64 {
+/// The least distance between two walls' lines, m, `b`'s images across the periodic axes
+/// included: 0 where they touch or cross.
+pub fn clearance(a: &Shape, b: &Shape, domain: &Domain) -> f64 {
+    let size = domain.size();
+    let shifts = |axis: usize| if domain.periodic[axis] { -1..=1 } else { 0..=0 };
     let mut least = f64::INFINITY;
-    for pa in pieces(a) {
-        for pb in pieces(b) {
-            least = least.min(piece_distance(pa, pb));
+    for i in shifts(0) {
+        for j in shifts(1) {
+            let offset = DVec2::new(i as f64 * size.x, j as f64 * size.y);
+            for pa in pieces(a) {
+                for pb in pieces(b) {
+                    least = least.min(piece_distance(pa, pb.shifted(offset)));
+                }
+            }
         }
     }
     least
@@ -358,6 +366,15 @@ pub fn clearance(a: &Shape, b: &Shape) -> f64 {
 enum Piece {
     Line(DVec2, DVec2),
     Circle(DVec2, f64),
+}
+
+impl Piece {
+    fn shifted(self, d: DVec2) -> Piece {
+        match self {
+            Piece::Line(p, q) => Piece::Line(p + d, q + d),
+            Piece::Circle(c, r) => Piece::Circle(c + d, r),
+        }
+    }
 }
 
 fn pieces(shape: &Shape) -> Vec<Piece> {
@@ -784,36 +801,42 @@ mod tests {
             to: DVec2::from(b),
             closed_end: true,
         };
+        let box_ = |periodic: bool| Domain {
+            min: DVec2::splat(-10.0),
+            max: DVec2::splat(10.0),
+            periodic: [periodic, false],
+        };
+        let gap = |a: &Shape, b: &Shape| clearance(a, b, &box_(false));
         // A ring about a cylinder, two cylinders apart, two that cross.
-        assert!((clearance(&circle(0.0, 1.0), &circle(0.1, 3.0)) - 1.9).abs() < 1e-12);
-        assert!((clearance(&circle(0.0, 1.0), &circle(5.0, 1.5)) - 2.5).abs() < 1e-12);
-        assert_eq!(clearance(&circle(0.0, 1.0), &circle(1.5, 1.0)), 0.0);
+        assert!((gap(&circle(0.0, 1.0), &circle(0.1, 3.0)) - 1.9).abs() < 1e-12);
+        assert!((gap(&circle(0.0, 1.0), &circle(5.0, 1.5)) - 2.5).abs() < 1e-12);
+        assert_eq!(gap(&circle(0.0, 1.0), &circle(1.5, 1.0)), 0.0);
         // A segment beside a circle, one inside it, one through it.
-        assert!(
-            (clearance(&circle(0.0, 1.0), &segment([2.0, -1.0], [2.0, 1.0])) - 1.0).abs() < 1e-12
-        );
-        assert!(
-            (clearance(&circle(0.0, 1.0), &segment([0.0, 0.0], [0.5, 0.0])) - 0.5).abs() < 1e-12
-        );
+        assert!((gap(&circle(0.0, 1.0), &segment([2.0, -1.0], [2.0, 1.0])) - 1.0).abs() < 1e-12);
+        assert!((gap(&circle(0.0, 1.0), &segment([0.0, 0.0], [0.5, 0.0])) - 0.5).abs() < 1e-12);
         assert_eq!(
-            clearance(&circle(0.0, 1.0), &segment([0.0, 0.0], [2.0, 0.0])),
+            gap(&circle(0.0, 1.0), &segment([0.0, 0.0], [2.0, 0.0])),
             0.0
         );
         // Two crossing segments, and two apart.
         assert_eq!(
-            clearance(
+            gap(
                 &segment([-1.0, 0.0], [1.0, 0.0]),
                 &segment([0.0, -1.0], [0.0, 1.0])
             ),
             0.0
         );
         assert!(
-            (clearance(
+            (gap(
                 &segment([-1.0, 0.0], [1.0, 0.0]),
                 &segment([0.0, 0.5], [0.0, 1.0])
             ) - 0.5)
                 .abs()
                 < 1e-12
         );
+        // Across a periodic axis the image is the nearer one: 0.2 through the seam.
+        let (a, b) = (circle(-9.5, 0.4), circle(9.5, 0.4));
+        assert!((gap(&a, &b) - 18.2).abs() < 1e-12);
+        assert!((clearance(&a, &b, &box_(true)) - 0.2).abs() < 1e-12);
     }
 }

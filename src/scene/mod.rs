@@ -843,7 +843,7 @@ impl Scene {
             Some(v) => positive("scales.length", v)?,
             None => shorter,
         };
-        let motions = motions_of(file, &case, &walls, dx, &err)?;
+        let motions = motions_of(file, &case, &walls, &domain, dx, &err)?;
         let fastest_wall = walls
             .iter()
             .map(|w| w.velocity.length())
@@ -1132,11 +1132,13 @@ impl Scene {
 /// a moving wall takes its velocity from its motion alone, and starts at least half a
 /// spacing from every other wall. Walls that meet share particles (merged into one, or a
 /// face along another's dropped), which could not move apart; half a spacing keeps a
-/// wall's particles off another's with room to spare. Periodic images are not looked at.
+/// wall's particles off another's with room to spare. Across a periodic axis the other
+/// wall's images count.
 fn motions_of(
     file: &str,
     case: &CaseFile,
     walls: &[Wall],
+    domain: &Domain,
     dx: f64,
     err: &dyn Fn(&str, String) -> CaseError,
 ) -> Result<Vec<motion::Motion>, CaseError> {
@@ -1162,7 +1164,7 @@ fn motions_of(
         let centroid = motion::centroid(&walls[index].shape);
         motions.push(motion::parse(file, k, index, m, centroid, err)?);
         for other in walls.iter().filter(|o| o.label != label) {
-            let gap = geometry::clearance(&walls[index].shape, &other.shape);
+            let gap = geometry::clearance(&walls[index].shape, &other.shape, domain);
             if gap < 0.5 * dx {
                 return Err(err(
                     &format!("walls[{k}].motion"),
