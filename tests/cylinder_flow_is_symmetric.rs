@@ -70,7 +70,6 @@ fn the_wake_is_symmetric_about_the_centre_line() {
         analyse(
             p,
             &scene,
-            solver.time,
             center,
             0.04,
             solver.force,

@@ -130,12 +130,11 @@ impl Probe for Cylinder {
         if failure.is_some() {
             return Ok(());
         }
-        let (force, time) = (run.backend.body_force(), run.backend.time());
+        let force = run.backend.body_force();
         let p = run.backend.particles()?;
         let c = cylinder::analyse(
             p,
             run.scene,
-            time,
             self.center,
             self.diameter,
             force,

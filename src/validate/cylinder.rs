@@ -75,14 +75,12 @@ pub struct WindowMeans {
     pub surface: Option<[f64; 2]>,
 }
 
-/// Analyses a state of a cylinder scene at `time` under body force `force`, with the means
-/// over the run's last window where it has them; fails only where the state's neighbour
-/// lists overflow.
-#[allow(clippy::too_many_arguments)]
+/// Analyses a state of a cylinder scene under body force `force`, with the means over
+/// the run's last window where it has them; fails only where the state's neighbour lists
+/// overflow.
 pub fn analyse(
     p: &Particles,
     scene: &Scene,
-    time: f64,
     center: DVec2,
     diameter: f64,
     force: DVec2,
@@ -105,11 +103,12 @@ pub fn analyse(
     let approach = sample::sample(p, scene, &[ahead])[0].0.x / u;
     let cross_flow = wake_cross_flow(p, scene, center, diameter) / u;
 
-    // The force on the cylinder's wall particles and their ghosts (probe::forces).
+    // The force on the cylinder's wall particles and their ghosts (probe::forces). The
+    // scene's walls stand still (reference = "cylinder" refuses motion): any time serves.
     let bodies: Vec<usize> = body(scene, center).into_iter().collect();
     let walls = forces::BodyWalls::of(scene, &bodies);
-    let references = forces::reference_points(scene, &bodies, time);
-    let on_body = forces::body_forces(p, scene, &walls, &references, time)?;
+    let references = forces::reference_points(scene, &bodies, 0.0);
+    let on_body = forces::body_forces(p, scene, &walls, &references, 0.0)?;
     let surface = on_body.first().copied().unwrap_or_default();
     let [pressure_force, viscous_force] =
         surface_window.unwrap_or([surface.pressure.x, surface.viscous.x]);
