@@ -7,6 +7,7 @@ mod common;
 
 use tangent::cpu::CpuSolver;
 use tangent::cpu::forces::{BodyWalls, bodies, body_forces, reference_points};
+use tangent::scene::geometry::Shape;
 
 #[test]
 fn a_submerged_cylinder_feels_its_buoyancy() {
@@ -158,7 +159,12 @@ speed = 0.1"#,
     let (f, none) = (under(1.0), under(0.0));
     // The torque less the viscous one, which the turning wall's fluid exerts either way.
     let torque = f.torque - none.torque;
-    let perimeter = 0.4230 + 0.4420 + 0.4272;
+    let Shape::Polygon { points, .. } = &scene.walls[bodies[0]].shape else {
+        panic!("the body is the triangle");
+    };
+    let perimeter: f64 = (0..3)
+        .map(|i| (points[(i + 1) % 3] - points[i]).length())
+        .sum();
     eprintln!(
         "uniform pressure: force {}, torque {torque:.1e}",
         f.pressure

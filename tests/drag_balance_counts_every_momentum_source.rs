@@ -32,19 +32,16 @@ fn pair_forces(scene: &Scene, before: &CpuSolver, pressure: &[f64], force: DVec2
     ]
 }
 
-/// The x-parts of sum_i V_i grad p_i (Eq. 6 over the step that starts from `before`), N/m,
-/// split exactly: the pairs with wall particles and ghosts, sum V_i V_j (p_i + p_j) grad W,
-/// and the rest, -2 sum_i V_i p_i grad C_i with grad C_i = sum_j V_j grad W over every
-/// partner. The pairs among the fluid give only the rest: their p_i + p_j parts cancel.
-fn gradient_shares(before: &CpuSolver, pressure: &[f64], force: DVec2) -> [f64; 3] {
+/// The x-parts of sum_i V_i grad p_i of Eq. 6 over the step that starts from `before`,
+/// N/m: the pairs with wall particles and ghosts, sum V_i V_j (p_i + p_j) grad W, and the
+/// rest, -2 sum_i V_i p_i grad C_i with grad C_i = sum_j V_j grad W over every partner.
+/// The pairs among the fluid give only the rest: their p_i + p_j parts cancel.
+fn gradient_shares(before: &CpuSolver, pressure: &[f64], force: DVec2) -> [f64; 2] {
     let (nl, gl) = before.neighbourhood().expect("lists");
     let nb = Neighbourhood::of(before, &nl, &gl);
     let p = &before.particles;
     let rho = before.scene.density;
     let kernel = &before.scene.kernel;
-    let zeros = vec![DVec2::ZERO; p.len()];
-    let gradient = projection(&nb, &zeros, pressure, rho, force, 1.0, false);
-    let whole: f64 = (0..p.n_fluid).map(|i| -p.mass[i] * gradient[i].x).sum();
     let (mut exchange, mut own) = (0.0, 0.0);
     for i in 0..p.n_fluid {
         let (vi, pi) = (p.volume(i), pressure[i]);
@@ -64,7 +61,7 @@ fn gradient_shares(before: &CpuSolver, pressure: &[f64], force: DVec2) -> [f64; 
         }
         own -= 2.0 * vi * pi * grad_c;
     }
-    [whole, exchange, own]
+    [exchange, own]
 }
 
 /// The cylinder at D = 4.5 dx and Re_D = 40, 40 steps from rest: driven and sheared round
@@ -90,8 +87,10 @@ fn the_pressure_gradient_gives_the_walls_exchange_and_a_share_of_its_own() {
     for _ in 0..5 {
         let before = CpuSolver::from_state(scene.clone(), solver.particles.clone(), solver.time);
         solver.step().expect("a step");
-        let [whole, exchange, own] =
-            gradient_shares(&before, &solver.particles.pressure, solver.force);
+        let (pressure, force) = (&solver.particles.pressure, solver.force);
+        // The projection's force on the fluid is -sum V_i grad p_i.
+        let whole = -pair_forces(&scene, &before, pressure, force)[0];
+        let [exchange, own] = gradient_shares(&before, pressure, force);
         eprintln!("sum V grad p {whole:.4e} N/m: walls' exchange {exchange:.4e}, own {own:.4e}");
         let miss = (whole - exchange - own).abs() / (exchange.abs() + own.abs());
         assert!(miss < 1e-9, "the split misses {miss} of its parts");

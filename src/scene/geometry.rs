@@ -347,12 +347,13 @@ pub fn wall_particles(walls: &[Wall], dx: f64, domain: &Domain) -> WallParticles
 pub fn clearance(a: &Shape, b: &Shape, domain: &Domain) -> f64 {
     let size = domain.size();
     let shifts = |axis: usize| if domain.periodic[axis] { -1..=1 } else { 0..=0 };
+    let (a, b) = (pieces(a), pieces(b));
     let mut least = f64::INFINITY;
     for i in shifts(0) {
         for j in shifts(1) {
             let offset = DVec2::new(i as f64 * size.x, j as f64 * size.y);
-            for pa in pieces(a) {
-                for pb in pieces(b) {
+            for &pa in &a {
+                for &pb in &b {
                     least = least.min(piece_distance(pa, pb.shifted(offset)));
                 }
             }
